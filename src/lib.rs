@@ -1,0 +1,7 @@
+//! boomdyn: vibration analysis of truck-mounted concrete pump booms.
+//!
+//! Layers, bottom up: [`model`] (pure data), [`io`] (bulk data, VTK), `fe` (element matrices and
+//! assembly), `solve` (modal and response solvers), [`script`] (the Rhai engine).
+
+pub mod io;
+pub mod model;

@@ -1,0 +1,162 @@
+//! Element properties. They share Nastran's property id space, so they live in one table.
+
+use super::ids::HasId;
+use super::value::Value;
+
+/// PSHELL, fields as given (blank = `None`).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Pshell {
+    pub mid1: Option<u32>,
+    pub t: Option<f64>,
+    /// MID2 (-1 is plane strain in Nastran).
+    pub mid2: Option<i64>,
+    /// 12I/T³ (default 1.0).
+    pub bending_ratio: Option<f64>,
+    pub mid3: Option<u32>,
+    /// TS/T (default 0.833333).
+    pub shear_ratio: Option<f64>,
+    pub nsm: Option<f64>,
+    pub z1: Option<f64>,
+    pub z2: Option<f64>,
+    pub mid4: Option<u32>,
+}
+
+/// PSOLID.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Psolid {
+    pub mid: u32,
+    pub cordm: Option<i64>,
+    pub integration: Option<Value>,
+    pub stress: Option<Value>,
+    /// ISOP: "FULL", "REDUCED" or an integer.
+    pub isop: Option<Value>,
+    pub fctn: Option<String>,
+}
+
+/// PBAR (constant section), fields as given.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Pbar {
+    pub mid: u32,
+    pub area: f64,
+    pub i1: f64,
+    pub i2: f64,
+    pub j: f64,
+    pub nsm: f64,
+    /// Stress recovery points C1, C2, D1, D2, E1, E2, F1, F2.
+    pub recovery: [Option<f64>; 8],
+    pub k1: Option<f64>,
+    pub k2: Option<f64>,
+    pub i12: f64,
+}
+
+/// PBARL / PBEAML: a library cross-section by its dimensions.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct SectionLibrary {
+    pub mid: u32,
+    pub group: Option<String>,
+    /// Section type: ROD, TUBE, BAR, BOX, I, …
+    pub section: String,
+    /// Dimensions at end A.
+    pub dims: Vec<f64>,
+    pub nsm: Option<f64>,
+    /// PBEAML: further stations (SO, X/XB, dims, NSM) kept verbatim.
+    pub stations: Vec<Value>,
+}
+
+/// PBEAM: end-A section plus the rest of the card verbatim (stations, K1, K2, …).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Pbeam {
+    pub mid: u32,
+    pub area: f64,
+    pub i1: f64,
+    pub i2: f64,
+    pub i12: f64,
+    pub j: f64,
+    pub nsm: f64,
+    pub rest: Vec<Value>,
+}
+
+/// PBUSH: stiffness K, damping B, structural damping GE per component; RCV recovery.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Pbush {
+    pub k: [Option<f64>; 6],
+    pub b: [Option<f64>; 6],
+    pub ge: [Option<f64>; 6],
+    pub rcv: [Option<f64>; 4],
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub enum PropertyKind {
+    Shell(Pshell),
+    Solid(Psolid),
+    Bar(Pbar),
+    BarLibrary(SectionLibrary),
+    Beam(Pbeam),
+    BeamLibrary(SectionLibrary),
+    Rod {
+        mid: u32,
+        area: f64,
+        j: Option<f64>,
+        c: Option<f64>,
+        nsm: Option<f64>,
+    },
+    Bush(Pbush),
+    Elas {
+        k: f64,
+        ge: Option<f64>,
+        s: Option<f64>,
+    },
+    Mass {
+        mass: f64,
+    },
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Property {
+    pub id: u32,
+    pub kind: PropertyKind,
+}
+
+impl HasId for Property {
+    fn id(&self) -> u32 {
+        self.id
+    }
+}
+
+impl Property {
+    pub fn card_name(&self) -> &'static str {
+        match self.kind {
+            PropertyKind::Shell(_) => "PSHELL",
+            PropertyKind::Solid(_) => "PSOLID",
+            PropertyKind::Bar(_) => "PBAR",
+            PropertyKind::BarLibrary(_) => "PBARL",
+            PropertyKind::Beam(_) => "PBEAM",
+            PropertyKind::BeamLibrary(_) => "PBEAML",
+            PropertyKind::Rod { .. } => "PROD",
+            PropertyKind::Bush(_) => "PBUSH",
+            PropertyKind::Elas { .. } => "PELAS",
+            PropertyKind::Mass { .. } => "PMASS",
+        }
+    }
+
+    /// Materials referenced by the property.
+    pub fn materials(&self) -> Vec<u32> {
+        match &self.kind {
+            PropertyKind::Shell(p) => {
+                let mid2 = p.mid2.filter(|&m| m > 0).map(|m| m as u32);
+                [p.mid1, mid2, p.mid3, p.mid4]
+                    .into_iter()
+                    .flatten()
+                    .collect()
+            }
+            PropertyKind::Solid(p) => vec![p.mid],
+            PropertyKind::Bar(p) => vec![p.mid],
+            PropertyKind::BarLibrary(p) | PropertyKind::BeamLibrary(p) => vec![p.mid],
+            PropertyKind::Beam(p) => vec![p.mid],
+            PropertyKind::Rod { mid, .. } => vec![*mid],
+            PropertyKind::Bush(_) | PropertyKind::Elas { .. } | PropertyKind::Mass { .. } => {
+                vec![]
+            }
+        }
+    }
+}
