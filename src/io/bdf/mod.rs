@@ -11,5 +11,5 @@ mod read;
 mod write;
 
 pub use error::BdfError;
-pub use read::{read, section_dimension_count, Deck, SUPPORTED_CARDS};
+pub use read::{read, read_text, section_dimension_count, Deck, SUPPORTED_CARDS};
 pub use write::{write, write_string, Format};

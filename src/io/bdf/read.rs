@@ -54,7 +54,11 @@ struct Builder {
 
 /// Reads a deck (following INCLUDEs) and checks every cross-reference.
 pub fn read(path: &Path) -> Result<Deck, BdfError> {
-    let text = load_text(path)?;
+    read_text(path, &load_text(path)?)
+}
+
+/// Reads a deck given as text; `path` names it in errors and anchors relative INCLUDEs.
+pub fn read_text(path: &Path, text: &str) -> Result<Deck, BdfError> {
     let mut b = Builder {
         model: Model::default(),
         warnings: Vec::new(),
@@ -64,9 +68,9 @@ pub fn read(path: &Path) -> Result<Deck, BdfError> {
         component: None,
         bulk_cards: 0,
     };
-    let section = initial_section(&text);
+    let section = initial_section(text);
     let mut lexer = Lexer::new(&mut b, section);
-    lexer.lex_file(path, &text)?;
+    lexer.lex_file(path, text)?;
     if b.bulk_cards == 0 {
         return Err(BdfError::Model {
             file: path.to_path_buf(),
