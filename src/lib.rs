@@ -3,5 +3,6 @@
 //! Layers, bottom up: [`model`] (pure data), [`io`] (bulk data, VTK), `fe` (element matrices and
 //! assembly), `solve` (modal and response solvers), [`script`] (the Rhai engine).
 
+pub mod fe;
 pub mod io;
 pub mod model;

@@ -1,6 +1,30 @@
 //! `IdMap`: entities stored in a vector in input order, found by their deck id in O(1).
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
+
+/// Multiplicative hash for integer ids: deck ids are not adversarial, and SipHash costs more
+/// than the rest of reading a GRID card.
+#[derive(Default, Clone, Copy)]
+pub struct IdHasher(u64);
+
+impl Hasher for IdHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0.rotate_left(5) ^ u64::from(b)).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        }
+    }
+    fn write_u32(&mut self, v: u32) {
+        self.0 = (u64::from(v) ^ 0x9e37_79b9_7f4a_7c15).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+        self.0 ^= self.0 >> 29;
+    }
+}
+
+/// Hash map keyed by deck ids.
+pub type IdIndex<V> = HashMap<u32, V, BuildHasherDefault<IdHasher>>;
 
 /// Anything stored in an [`IdMap`] carries its deck id.
 pub trait HasId {
@@ -13,14 +37,14 @@ pub trait HasId {
 #[derive(Debug, Clone)]
 pub struct IdMap<T> {
     items: Vec<T>,
-    index: HashMap<u32, usize>,
+    index: IdIndex<usize>,
 }
 
 impl<T> Default for IdMap<T> {
     fn default() -> Self {
         Self {
             items: Vec::new(),
-            index: HashMap::new(),
+            index: IdIndex::default(),
         }
     }
 }
@@ -29,7 +53,7 @@ impl<T: HasId> IdMap<T> {
     pub fn with_capacity(n: usize) -> Self {
         Self {
             items: Vec::with_capacity(n),
-            index: HashMap::with_capacity(n),
+            index: IdIndex::with_capacity_and_hasher(n, Default::default()),
         }
     }
 

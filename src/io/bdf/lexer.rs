@@ -113,7 +113,16 @@ impl<'s> Lexer<'s> {
     }
 
     fn lex_lines(&mut self, path: &Path, text: &str) -> Result<bool, BdfError> {
-        let mut pending: Option<Card<'_>> = None;
+        let mut pending = Pending {
+            card: Card {
+                file: path,
+                name: String::new(),
+                line: 0,
+                fields: Vec::with_capacity(32),
+                tab_line: None,
+            },
+            live: false,
+        };
         let mut lines = text.lines().enumerate().map(|(i, l)| (i as u32 + 1, l));
         while let Some((ln, raw)) = lines.next() {
             let line = raw.strip_suffix('\r').unwrap_or(raw);
@@ -154,11 +163,12 @@ impl<'s> Lexer<'s> {
         Ok(false)
     }
 
-    fn flush(&mut self, pending: &mut Option<Card<'_>>) -> Result<(), BdfError> {
-        match pending.take() {
-            Some(card) => self.sink.card(&card),
-            None => Ok(()),
+    fn flush(&mut self, pending: &mut Pending<'_>) -> Result<(), BdfError> {
+        if !pending.live {
+            return Ok(());
         }
+        pending.live = false;
+        self.sink.card(&pending.card)
     }
 
     fn comment(&mut self, comment: &str) {
@@ -263,7 +273,7 @@ impl<'s> Lexer<'s> {
         path: &'t Path,
         ln: u32,
         content: &'t str,
-        pending: &mut Option<Card<'t>>,
+        pending: &mut Pending<'t>,
     ) -> Result<(), BdfError> {
         let err = |message: String| BdfError::Line {
             file: path.to_path_buf(),
@@ -291,35 +301,43 @@ impl<'s> Lexer<'s> {
             first.ends_with('*')
         };
         if continuation {
-            let Some(card) = pending.as_mut() else {
+            if !pending.live {
                 return Err(err(format!(
                     "continuation line \"{}\" with no card before it",
                     content.trim_end()
                 )));
-            };
+            }
+            let card = &mut pending.card;
             push_fields(&mut card.fields, rest, free, large, ln);
             card.tab_line = card.tab_line.or(tab);
             Ok(())
         } else {
             self.flush(pending)?;
-            let name = first.trim_end_matches('*').to_ascii_uppercase();
+            let name = first.trim_end_matches('*');
             if !name.starts_with(|c: char| c.is_ascii_alphabetic())
                 || !name.chars().all(|c| c.is_ascii_alphanumeric() || c == '_')
             {
                 return Err(err(format!("\"{first}\" is not a card name")));
             }
-            let mut card = Card {
-                file: path,
-                name,
-                line: ln,
-                fields: Vec::with_capacity(8),
-                tab_line: tab,
-            };
+            // The card's buffers are reused from card to card: no allocation per card.
+            let card = &mut pending.card;
+            card.name.clear();
+            card.name
+                .extend(name.chars().map(|c| c.to_ascii_uppercase()));
+            card.line = ln;
+            card.fields.clear();
+            card.tab_line = tab;
             push_fields(&mut card.fields, rest, free, large, ln);
-            *pending = Some(card);
+            pending.live = true;
             Ok(())
         }
     }
+}
+
+/// The card being gathered over its continuation lines.
+struct Pending<'t> {
+    card: Card<'t>,
+    live: bool,
 }
 
 /// Expands tabs in fixed-field bulk lines to 8-column stops (comments and free-field lines

@@ -50,6 +50,8 @@ struct Builder {
     /// HyperMesh component that the following elements belong to (index into model.groups).
     component: Option<usize>,
     bulk_cards: usize,
+    /// The file of the previous card (pointer identity only, never dereferenced).
+    last_file: Option<(*const Path, u32)>,
 }
 
 /// Reads a deck (following INCLUDEs) and checks every cross-reference.
@@ -67,6 +69,7 @@ pub fn read_text(path: &Path, text: &str) -> Result<Deck, BdfError> {
         locs: Locations::default(),
         component: None,
         bulk_cards: 0,
+        last_file: None,
     };
     let section = initial_section(text);
     let mut lexer = Lexer::new(&mut b, section);
@@ -285,6 +288,16 @@ fn table_points(card: &Card, from: usize) -> CardResult<Vec<(f64, f64)>> {
 
 impl Builder {
     fn loc(&mut self, card: &Card) -> Loc {
+        // Consecutive cards almost always come from the same file: compare the lexer's path
+        // pointer before hashing the path.
+        if let Some((ptr, file)) = self.last_file {
+            if std::ptr::eq(ptr, card.file) {
+                return Loc {
+                    file,
+                    line: card.line,
+                };
+            }
+        }
         let file = match self.file_index.get(card.file) {
             Some(&i) => i,
             None => {

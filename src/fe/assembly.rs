@@ -1,0 +1,259 @@
+//! Sparse assembly of the reduced stiffness and mass matrices.
+//!
+//! Each element's matrices are mapped through the constraint transformation of its
+//! components (CD rotation, SPC, rigid-element elimination): K_red += Tₑᵀ Kₑ Tₑ. The sparsity
+//! pattern is built per pair of points that share an element (after elimination), so building
+//! it costs per element the square of its node count, not of its unknown count.
+
+use super::dofs::{selected_spc_set, AssemblyError, DofMap};
+use super::element_data::{contribution, Contribution};
+use super::MassKind;
+use crate::model::Model;
+use faer::sparse::{SparseColMat, SymbolicSparseColMat};
+use nalgebra::DMatrix;
+use rayon::prelude::*;
+
+/// What to assemble.
+#[derive(Debug, Clone, Default)]
+pub struct AssemblyOptions {
+    /// SPC set; `None` takes the case control's (or the only set defined).
+    pub spc_set: Option<u32>,
+    /// Mass formulation; `None` follows PARAM,COUPMASS.
+    pub mass: Option<MassKind>,
+}
+
+/// Reduced K and M (both triangles stored) with the map back to the model.
+#[derive(Debug, Clone)]
+pub struct Assembled {
+    pub k: SparseColMat<usize, f64>,
+    pub m: SparseColMat<usize, f64>,
+    pub dofs: DofMap,
+    pub mass_kind: MassKind,
+    /// Mass (translational, per direction, after WTMASS) dropped with AUTOSPC'd components.
+    pub dropped_mass: f64,
+}
+
+/// An element mapped onto reduced unknowns: Tᵀ K T and Tᵀ M T over `unknowns` (sorted).
+struct Reduced {
+    unknowns: Vec<usize>,
+    k: Option<DMatrix<f64>>,
+    m: DMatrix<f64>,
+}
+
+/// Tₑ for an element: row i (element component) → free unknowns with coefficients.
+fn transformation(
+    dofs: &DofMap,
+    c: &Contribution,
+) -> Result<(Vec<usize>, DMatrix<f64>), AssemblyError> {
+    let mut rows: Vec<Vec<(usize, f64)>> = Vec::with_capacity(c.matrices.dofs.len());
+    for &(local, comp) in &c.matrices.dofs {
+        let id = c.nodes[local];
+        let p = dofs.point_of(id).expect("element points exist");
+        let mut terms = Vec::new();
+        if c.cd_components || p >= dofs.n_grids {
+            dofs.expand_cd(p, comp as usize, 1.0, &mut terms);
+        } else {
+            dofs.expand_basic(p, comp as usize, &mut terms);
+        }
+        rows.push(terms);
+    }
+    let mut unknowns: Vec<usize> = rows.iter().flatten().map(|t| t.0).collect();
+    unknowns.sort_unstable();
+    unknowns.dedup();
+    let mut t = DMatrix::zeros(rows.len(), unknowns.len());
+    for (i, terms) in rows.iter().enumerate() {
+        for &(r, a) in terms {
+            let j = unknowns.binary_search(&r).expect("collected");
+            t[(i, j)] += a;
+        }
+    }
+    Ok((unknowns, t))
+}
+
+fn reduce(dofs: &DofMap, c: Contribution, wtmass: f64) -> Result<Reduced, AssemblyError> {
+    let (unknowns, t) = transformation(dofs, &c)?;
+    let tt = t.transpose();
+    let k = (!c.mass_only).then(|| &tt * &c.matrices.k * &t);
+    let m = &tt * (&c.matrices.m * wtmass) * &t;
+    Ok(Reduced { unknowns, k, m })
+}
+
+/// Sorted neighbour points of every point (itself included) and the column layout.
+struct Pattern {
+    neighbours: Vec<Vec<u32>>,
+    /// Offset of neighbour block `i` of point `p` inside each of p's columns.
+    block_offset: Vec<Vec<usize>>,
+    col_ptr: Vec<usize>,
+}
+
+impl Pattern {
+    fn build(dofs: &DofMap, element_points: &[Vec<u32>]) -> Pattern {
+        let np = dofs.points.len();
+        let mut neighbours: Vec<Vec<u32>> = (0..np as u32).map(|p| vec![p]).collect();
+        for pts in element_points {
+            for &a in pts {
+                neighbours[a as usize].extend_from_slice(pts);
+            }
+        }
+        let mut block_offset = Vec::with_capacity(np);
+        let mut col_ptr = Vec::with_capacity(dofs.len() + 1);
+        col_ptr.push(0);
+        for (p, list) in neighbours.iter_mut().enumerate() {
+            list.sort_unstable();
+            list.dedup();
+            list.retain(|&q| !dofs.free_range(q as usize).is_empty());
+            let mut offsets = Vec::with_capacity(list.len());
+            let mut len = 0;
+            for &q in list.iter() {
+                offsets.push(len);
+                len += dofs.free_range(q as usize).len();
+            }
+            block_offset.push(offsets);
+            for _ in dofs.free_range(p) {
+                col_ptr.push(col_ptr.last().expect("non-empty") + len);
+            }
+        }
+        Pattern {
+            neighbours,
+            block_offset,
+            col_ptr,
+        }
+    }
+
+    fn row_indices(&self, dofs: &DofMap) -> Vec<usize> {
+        let mut rows = Vec::with_capacity(*self.col_ptr.last().expect("non-empty"));
+        for p in 0..dofs.points.len() {
+            for _ in dofs.free_range(p) {
+                for &q in &self.neighbours[p] {
+                    rows.extend(dofs.free_range(q as usize));
+                }
+            }
+        }
+        rows
+    }
+
+    /// Position of entry (row `i`, column `j`) in the value array.
+    fn position(&self, dofs: &DofMap, i: usize, j: usize) -> usize {
+        let (pi, pj) = (dofs.owner_point(i), dofs.owner_point(j));
+        let k = self.neighbours[pj]
+            .binary_search(&(pi as u32))
+            .expect("pattern covers every element pair");
+        self.col_ptr[j] + self.block_offset[pj][k] + (i - dofs.free_range(pi).start)
+    }
+}
+
+/// Assembles the reduced K and M of a model (geometry resolved).
+pub fn assemble(model: &Model, options: &AssemblyOptions) -> Result<Assembled, AssemblyError> {
+    let mut warnings = Vec::new();
+    let spc = options
+        .spc_set
+        .or_else(|| selected_spc_set(model, &mut warnings));
+    let mut dofs = DofMap::build(model, spc)?;
+    dofs.report.warnings.extend(warnings);
+    let mass_kind = options.mass.unwrap_or(if model.coupled_mass() {
+        MassKind::Coupled
+    } else {
+        MassKind::Lumped
+    });
+    let wtmass = model.wtmass();
+    let elements: Vec<_> = model.elements.iter().chain(&model.masses).collect();
+    let reduced: Vec<Reduced> = elements
+        .par_iter()
+        .filter_map(|e| match contribution(model, e, mass_kind) {
+            Ok(Some(c)) => Some(reduce(&dofs, c, wtmass)),
+            Ok(None) => None,
+            Err(x) => Some(Err(x)),
+        })
+        .collect::<Result<_, _>>()?;
+
+    let element_points: Vec<Vec<u32>> = reduced
+        .iter()
+        .map(|r| {
+            let mut pts: Vec<u32> = r
+                .unknowns
+                .iter()
+                .map(|&u| dofs.owner_point(u) as u32)
+                .collect();
+            pts.dedup();
+            pts
+        })
+        .collect();
+    let pattern = Pattern::build(&dofs, &element_points);
+    let nnz = *pattern.col_ptr.last().expect("non-empty");
+    let mut kv = vec![0.0; nnz];
+    let mut mv = vec![0.0; nnz];
+    for r in &reduced {
+        for (b, &j) in r.unknowns.iter().enumerate() {
+            for (a, &i) in r.unknowns.iter().enumerate() {
+                let pos = pattern.position(&dofs, i, j);
+                if let Some(k) = &r.k {
+                    kv[pos] += k[(a, b)];
+                }
+                mv[pos] += r.m[(a, b)];
+            }
+        }
+    }
+    let rows = pattern.row_indices(&dofs);
+    let n = dofs.len();
+
+    // AUTOSPC: free components without stiffness are fixed (Nastran's AUTOSPC for the
+    // directions no element stiffens: solid-element rotations, lone masses, released pins).
+    let diag: Vec<f64> = (0..n).map(|j| kv[pattern.position(&dofs, j, j)]).collect();
+    let scale = diag.iter().fold(0.0f64, |a, &d| a.max(d.abs()));
+    let singular: Vec<usize> = (0..n).filter(|&j| diag[j].abs() <= 1e-14 * scale).collect();
+    let mut dropped_mass = 0.0;
+    let (col_ptr, rows, kv, mv) = if singular.is_empty() {
+        (pattern.col_ptr, rows, kv, mv)
+    } else {
+        for &j in &singular {
+            let (_, c) = dofs.describe(j);
+            if (1..=3).contains(&c) || c == 0 {
+                dropped_mass += mv[pattern.position(&dofs, j, j)];
+            }
+        }
+        let remap = dofs.fix(&singular);
+        filter(&pattern.col_ptr, &rows, &kv, &mv, &remap, dofs.len())
+    };
+    let n = dofs.len();
+    if n == 0 {
+        return Err(AssemblyError::NoFreedoms);
+    }
+    let symbolic = SymbolicSparseColMat::new_checked(n, n, col_ptr, None, rows);
+    let k = SparseColMat::new(symbolic.clone(), kv);
+    let m = SparseColMat::new(symbolic, mv);
+    Ok(Assembled {
+        k,
+        m,
+        dofs,
+        mass_kind,
+        dropped_mass,
+    })
+}
+
+/// Drops removed unknowns from a CSC pattern and its two value arrays.
+fn filter(
+    col_ptr: &[usize],
+    rows: &[usize],
+    kv: &[f64],
+    mv: &[f64],
+    remap: &[Option<usize>],
+    n: usize,
+) -> (Vec<usize>, Vec<usize>, Vec<f64>, Vec<f64>) {
+    let mut cp = Vec::with_capacity(n + 1);
+    let (mut r2, mut k2, mut m2) = (Vec::new(), Vec::new(), Vec::new());
+    cp.push(0);
+    for j in 0..remap.len() {
+        if remap[j].is_none() {
+            continue;
+        }
+        for at in col_ptr[j]..col_ptr[j + 1] {
+            if let Some(i) = remap[rows[at]] {
+                r2.push(i);
+                k2.push(kv[at]);
+                m2.push(mv[at]);
+            }
+        }
+        cp.push(r2.len());
+    }
+    (cp, r2, k2, m2)
+}
