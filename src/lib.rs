@@ -6,3 +6,4 @@
 pub mod fe;
 pub mod io;
 pub mod model;
+pub mod solve;

@@ -30,6 +30,11 @@ fn check(deck: &std::path::Path) -> Result<()> {
     let read = bdf::read(deck).with_context(|| format!("cannot check {}", deck.display()))?;
     println!("{}", deck.display());
     print!("{}", read.model.summary());
+    let mp = boomdyn::fe::mass_properties::mass_properties(&read.model);
+    println!(
+        "mass: {:.6e} (x) {:.6e} (y) {:.6e} (z); centre of gravity: ({:.6e}, {:.6e}, {:.6e})",
+        mp.mass[0], mp.mass[1], mp.mass[2], mp.cg[0], mp.cg[1], mp.cg[2]
+    );
     for w in &read.warnings {
         println!("warning: {w}");
     }

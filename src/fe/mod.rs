@@ -10,6 +10,7 @@ pub mod beam;
 pub mod dofs;
 mod element_data;
 pub mod mass;
+pub mod mass_properties;
 mod quadrature;
 pub mod rod;
 pub mod shell;

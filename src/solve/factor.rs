@@ -1,0 +1,486 @@
+//! Shifted sparse LDLᵀ factorizations `K − σM` with one reusable symbolic
+//! analysis.
+//!
+//! Every factorization of a modal solve (the shift-invert operator, the
+//! Sturm counts at the range bounds and at the cut) has the pattern of
+//! `K + M`, so [`SymbolicPencil`] computes the union pattern, the
+//! fill-reducing ordering and faer's symbolic Cholesky once. A later posture
+//! change of the boom that keeps the sparsity pattern reuses it and only
+//! refactors numerically.
+//!
+//! Each numeric factorization is an LDLᵀ without pivoting of the
+//! Jacobi-scaled matrix `S(K − σM)S`, `S = diag(2^e)` with `e` chosen so the
+//! scaled diagonal is in [½, 2): the scaling is exact (powers of two), it
+//! leaves the inertia unchanged (congruence) and it makes pivots comparable
+//! with one, which is what the singularity test needs on badly scaled beam
+//! models (translational vs rotational DOFs). LDLᵀ rather than LLᵀ because
+//! the same code serves the positive definite operator shift and the
+//! indefinite Sturm shifts, whose inertia is read from D (Sylvester's law of
+//! inertia; notes §1.4).
+
+use std::time::Instant;
+
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::linalg::cholesky::ldlt::factor::{LdltError, LdltRegularization};
+use faer::perm::PermRef;
+use faer::sparse::linalg::cholesky::supernodal::SupernodalLdltRef;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, SymbolicCholesky,
+    SymbolicCholeskyRaw, SymmetricOrdering,
+};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side};
+
+use super::error::ModalError;
+use super::options::OrderingChoice;
+use super::ordering::{metis_nested_dissection, OrderingKind};
+
+/// Symbolic analysis of the pencil `(K, M)`, reusable for any shift and for
+/// new values with the same patterns.
+#[derive(Debug)]
+pub struct SymbolicPencil {
+    k_pattern: SymbolicSparseColMat<usize>,
+    m_pattern: SymbolicSparseColMat<usize>,
+    pattern: SymbolicSparseColMat<usize>,
+    k_map: Vec<usize>,
+    m_map: Vec<usize>,
+    diag: Vec<usize>,
+    symbolic: SymbolicCholesky<usize>,
+    ordering: OrderingKind,
+    seconds: f64,
+}
+
+impl SymbolicPencil {
+    /// Analyses the union pattern of `k` and `m` (both stored with both
+    /// triangles) and computes the ordering and the symbolic factor.
+    ///
+    /// `metis_min_dofs` is the size from which [`OrderingChoice::Auto`]
+    /// considers METIS.
+    pub fn new(
+        k: SparseColMatRef<'_, usize, f64>,
+        m: SparseColMatRef<'_, usize, f64>,
+        ordering: OrderingChoice,
+        metis_min_dofs: usize,
+    ) -> Result<Self, ModalError> {
+        Self::build(k, m, ordering, metis_min_dofs, SupernodalThreshold::AUTO)
+    }
+
+    fn build(
+        k: SparseColMatRef<'_, usize, f64>,
+        m: SparseColMatRef<'_, usize, f64>,
+        ordering: OrderingChoice,
+        metis_min_dofs: usize,
+        supernodal: SupernodalThreshold,
+    ) -> Result<Self, ModalError> {
+        let t0 = Instant::now();
+        let n = k.nrows();
+        if k.ncols() != n || m.nrows() != n || m.ncols() != n {
+            return Err(ModalError::InvalidInput(format!(
+                "K is {}x{} and M is {}x{}; both must be n x n",
+                k.nrows(),
+                k.ncols(),
+                m.nrows(),
+                m.ncols()
+            )));
+        }
+        let (pattern, diag) = union_pattern(k.symbolic(), m.symbolic());
+        let k_map = entry_map(k.symbolic(), pattern.as_ref());
+        let m_map = entry_map(m.symbolic(), pattern.as_ref());
+        let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: supernodal,
+            ..Default::default()
+        };
+        let analyse = |ord: SymmetricOrdering<'_, usize>| {
+            factorize_symbolic_cholesky(pattern.as_ref(), Side::Lower, ord, params)
+                .map_err(|e| ModalError::Ordering(format!("{e:?}")))
+        };
+        let use_metis = match ordering {
+            OrderingChoice::Amd => false,
+            OrderingChoice::Metis => true,
+            OrderingChoice::Auto => n >= metis_min_dofs,
+        };
+        let (symbolic, kind) = if use_metis {
+            let (fwd, inv) = metis_nested_dissection(pattern.as_ref())?;
+            let perm = PermRef::new_checked(&fwd, &inv, n);
+            let metis = analyse(SymmetricOrdering::Custom(perm))?;
+            if ordering == OrderingChoice::Auto {
+                let amd = analyse(SymmetricOrdering::Amd)?;
+                if amd.len_val() < metis.len_val() {
+                    (amd, OrderingKind::Amd)
+                } else {
+                    (metis, OrderingKind::Metis)
+                }
+            } else {
+                (metis, OrderingKind::Metis)
+            }
+        } else {
+            (analyse(SymmetricOrdering::Amd)?, OrderingKind::Amd)
+        };
+        Ok(Self {
+            k_pattern: k
+                .symbolic()
+                .to_owned()
+                .map_err(|e| ModalError::Ordering(format!("{e:?}")))?,
+            m_pattern: m
+                .symbolic()
+                .to_owned()
+                .map_err(|e| ModalError::Ordering(format!("{e:?}")))?,
+            pattern,
+            k_map,
+            m_map,
+            diag,
+            symbolic,
+            ordering: kind,
+            seconds: t0.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// Number of DOFs.
+    pub fn n(&self) -> usize {
+        self.pattern.ncols()
+    }
+
+    /// Ordering that was chosen.
+    pub fn ordering(&self) -> OrderingKind {
+        self.ordering
+    }
+
+    /// Stored entries of the factor (faer's `len_val`: for a supernodal
+    /// factor this counts the dense supernode blocks, explicit zeros included).
+    pub fn factor_entries(&self) -> usize {
+        self.symbolic.len_val()
+    }
+
+    /// Wall time of the ordering and symbolic analysis.
+    pub fn seconds(&self) -> f64 {
+        self.seconds
+    }
+
+    /// Checks that `k` and `m` have the patterns this analysis was built for.
+    pub fn check_patterns(
+        &self,
+        k: SparseColMatRef<'_, usize, f64>,
+        m: SparseColMatRef<'_, usize, f64>,
+    ) -> Result<(), ModalError> {
+        if !same_pattern(k.symbolic(), self.k_pattern.as_ref())
+            || !same_pattern(m.symbolic(), self.m_pattern.as_ref())
+        {
+            return Err(ModalError::InvalidInput(
+                "K or M has a different sparsity pattern than the symbolic analysis".into(),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Numeric LDLᵀ of the Jacobi-scaled `K − σM`.
+    ///
+    /// An exactly zero (or non-finite) pivot is reported as
+    /// [`ModalError::Singular`]; judging small pivots is left to the caller,
+    /// who knows whether the shift should give a definite matrix.
+    /// The patterns must have been checked with [`Self::check_patterns`].
+    pub(crate) fn factor(
+        &self,
+        k: SparseColMatRef<'_, usize, f64>,
+        m: SparseColMatRef<'_, usize, f64>,
+        shift: f64,
+        par: Par,
+    ) -> Result<ShiftedFactor<'_>, ModalError> {
+        let n = self.n();
+        let mut c = vec![0.0f64; self.pattern.compute_nnz()];
+        // iterate by column ranges: faer allows gaps between columns (col_nnz)
+        for j in 0..n {
+            for pos in k.col_range(j) {
+                c[self.k_map[pos]] += k.val()[pos];
+            }
+            for pos in m.col_range(j) {
+                c[self.m_map[pos]] -= shift * m.val()[pos];
+            }
+        }
+        let scale: Vec<f64> = self
+            .diag
+            .iter()
+            .map(|&p| {
+                let d = c[p].abs();
+                if d > 0.0 && d.is_finite() {
+                    2f64.powi(-((d.log2() / 2.0).round() as i32))
+                } else {
+                    1.0
+                }
+            })
+            .collect();
+        for j in 0..n {
+            let rows = self.pattern.row_idx_of_col_raw(j);
+            let range = self.pattern.col_range(j);
+            for (&i, v) in rows.iter().zip(&mut c[range]) {
+                *v *= scale[i] * scale[j];
+            }
+        }
+        let matrix = SparseColMatRef::new(self.pattern.as_ref(), &c);
+        let mut values = vec![0.0f64; self.symbolic.len_val()];
+        let mut mem = MemBuffer::new(
+            self.symbolic
+                .factorize_numeric_ldlt_scratch::<f64>(par, Default::default()),
+        );
+        let result = self.symbolic.factorize_numeric_ldlt(
+            &mut values,
+            matrix,
+            Side::Lower,
+            // off: dynamic regularization would silently change the inertia
+            LdltRegularization::default(),
+            par,
+            MemStack::new(&mut mem),
+            Default::default(),
+        );
+        if let Err(LdltError::ZeroPivot { index }) = result {
+            // faer 0.24.4 reports the failing column 1-based from the
+            // simplicial kernel and 0-based from the supernodal one
+            let index = match self.symbolic.raw() {
+                SymbolicCholeskyRaw::Simplicial(_) => index.saturating_sub(1),
+                SymbolicCholeskyRaw::Supernodal(_) => index,
+            };
+            return Err(ModalError::Singular {
+                dof: self.original_dof(index),
+                shift,
+                pivot: 0.0,
+            });
+        }
+        let pivots = read_pivots(&self.symbolic, &values);
+        Ok(ShiftedFactor {
+            pencil: self,
+            shift,
+            values,
+            scale,
+            pivots,
+        })
+    }
+
+    fn original_dof(&self, permuted: usize) -> usize {
+        self.symbolic
+            .perm()
+            .map_or(permuted, |p| p.arrays().0[permuted])
+    }
+}
+
+/// One numeric factorization `K − σM = S⁻¹ P L D Lᵀ Pᵀ S⁻¹`.
+#[derive(Debug)]
+pub(crate) struct ShiftedFactor<'a> {
+    pencil: &'a SymbolicPencil,
+    shift: f64,
+    values: Vec<f64>,
+    scale: Vec<f64>,
+    /// D in elimination (permuted) order.
+    pivots: Vec<f64>,
+}
+
+impl ShiftedFactor<'_> {
+    /// The shift σ.
+    pub fn shift(&self) -> f64 {
+        self.shift
+    }
+
+    /// Number of negative pivots = number of eigenvalues below σ.
+    pub fn negative_pivots(&self) -> usize {
+        self.pivots.iter().filter(|&&d| d < 0.0).count()
+    }
+
+    /// Algebraically smallest pivot and its (original) DOF: the test for
+    /// shifts that must give a positive definite matrix.
+    pub fn min_pivot(&self) -> (f64, usize) {
+        self.extreme(|d| d)
+    }
+
+    /// Pivot of smallest magnitude and its (original) DOF: the test for
+    /// indefinite shifts.
+    pub fn min_abs_pivot(&self) -> (f64, usize) {
+        self.extreme(f64::abs)
+    }
+
+    fn extreme(&self, key: impl Fn(f64) -> f64) -> (f64, usize) {
+        let (idx, &d) = self
+            .pivots
+            .iter()
+            .enumerate()
+            .min_by(|a, b| key(*a.1).total_cmp(&key(*b.1)))
+            .unwrap_or((0, &f64::INFINITY));
+        (d, self.pencil.original_dof(idx))
+    }
+
+    /// `rhs ← (K − σM)⁻¹ rhs`.
+    pub fn solve_in_place(&self, mut rhs: MatMut<'_, f64>, par: Par) {
+        let scale_rows = |rhs: &mut MatMut<'_, f64>| {
+            for j in 0..rhs.ncols() {
+                for (i, s) in self.scale.iter().enumerate() {
+                    rhs[(i, j)] *= s;
+                }
+            }
+        };
+        scale_rows(&mut rhs);
+        let symbolic = &self.pencil.symbolic;
+        let mut mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), par));
+        LdltRef::new(symbolic, &self.values).solve_in_place_with_conj(
+            Conj::No,
+            rhs.as_mut(),
+            par,
+            MemStack::new(&mut mem),
+        );
+        scale_rows(&mut rhs);
+    }
+}
+
+/// D of a faer LDLᵀ factor, in elimination order (notes §1.4): simplicial
+/// columns start with their diagonal; supernodal blocks hold D on theirs.
+fn read_pivots(symbolic: &SymbolicCholesky<usize>, values: &[f64]) -> Vec<f64> {
+    match symbolic.raw() {
+        SymbolicCholeskyRaw::Simplicial(s) => {
+            let cp = s.col_ptr();
+            (0..s.ncols()).map(|j| values[cp[j]]).collect()
+        }
+        SymbolicCholeskyRaw::Supernodal(s) => {
+            let f = SupernodalLdltRef::new(s, values);
+            let mut d = Vec::with_capacity(s.nrows());
+            for k in 0..s.n_supernodes() {
+                let block = f.supernode(k).val();
+                d.extend((0..block.ncols()).map(|i| block[(i, i)]));
+            }
+            d
+        }
+    }
+}
+
+/// Sorted union of the patterns of `a` and `b` plus the diagonal; returns it
+/// with the position of each diagonal entry.
+fn union_pattern(
+    a: SymbolicSparseColMatRef<'_, usize>,
+    b: SymbolicSparseColMatRef<'_, usize>,
+) -> (SymbolicSparseColMat<usize>, Vec<usize>) {
+    let n = a.ncols();
+    let mut col_ptr = Vec::with_capacity(n + 1);
+    let mut row_idx = Vec::with_capacity(a.compute_nnz().max(b.compute_nnz()) + n);
+    let mut diag = Vec::with_capacity(n);
+    let mut col = Vec::new();
+    col_ptr.push(0);
+    for j in 0..n {
+        col.clear();
+        col.extend_from_slice(a.row_idx_of_col_raw(j));
+        col.extend_from_slice(b.row_idx_of_col_raw(j));
+        col.push(j);
+        col.sort_unstable();
+        col.dedup();
+        let d = col.binary_search(&j).unwrap_or_default();
+        diag.push(row_idx.len() + d);
+        row_idx.extend_from_slice(&col);
+        col_ptr.push(row_idx.len());
+    }
+    (
+        SymbolicSparseColMat::new_checked(n, n, col_ptr, None, row_idx),
+        diag,
+    )
+}
+
+/// Position in `union` of every stored entry of `sub`, in storage order.
+fn entry_map(
+    sub: SymbolicSparseColMatRef<'_, usize>,
+    union: SymbolicSparseColMatRef<'_, usize>,
+) -> Vec<usize> {
+    let mut map = vec![0; sub.col_ptr()[sub.ncols()]];
+    for j in 0..sub.ncols() {
+        let urows = union.row_idx_of_col_raw(j);
+        let ustart = union.col_range(j).start;
+        for (pos, &i) in sub.col_range(j).zip(sub.row_idx_of_col_raw(j)) {
+            map[pos] = ustart + urows.binary_search(&i).unwrap_or_default();
+        }
+    }
+    map
+}
+
+fn same_pattern(
+    a: SymbolicSparseColMatRef<'_, usize>,
+    b: SymbolicSparseColMatRef<'_, usize>,
+) -> bool {
+    a.nrows() == b.nrows()
+        && a.ncols() == b.ncols()
+        && (0..a.ncols()).all(|j| a.row_idx_of_col_raw(j) == b.row_idx_of_col_raw(j))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::sparse::{SparseColMat, Triplet};
+
+    /// 7-point Laplacian on an m³ grid plus identity mass; DOF `loose` gets
+    /// neither stiffness nor mass.
+    fn laplacian_with_loose_dof(
+        m: usize,
+        loose: usize,
+    ) -> (SparseColMat<usize, f64>, SparseColMat<usize, f64>) {
+        let n = m * m * m;
+        let id = |x: usize, y: usize, z: usize| (z * m + y) * m + x;
+        let (mut tk, mut tm) = (vec![], vec![]);
+        for z in 0..m {
+            for y in 0..m {
+                for x in 0..m {
+                    let i = id(x, y, z);
+                    if i == loose {
+                        continue;
+                    }
+                    tk.push(Triplet::new(i, i, 6.0));
+                    tm.push(Triplet::new(i, i, 1.0));
+                    for (dx, dy, dz) in [(1, 0, 0), (0, 1, 0), (0, 0, 1)] {
+                        let (x2, y2, z2) = (x + dx, y + dy, z + dz);
+                        if x2 < m && y2 < m && z2 < m && id(x2, y2, z2) != loose {
+                            let j = id(x2, y2, z2);
+                            tk.push(Triplet::new(i, j, -1.0));
+                            tk.push(Triplet::new(j, i, -1.0));
+                        }
+                    }
+                }
+            }
+        }
+        (
+            SparseColMat::try_new_from_triplets(n, n, &tk).unwrap(),
+            SparseColMat::try_new_from_triplets(n, n, &tm).unwrap(),
+        )
+    }
+
+    #[test]
+    fn zero_pivot_is_mapped_to_the_original_dof_for_both_factor_kinds() {
+        let loose = 1234;
+        let (k, m) = laplacian_with_loose_dof(14, loose);
+        for (threshold, supernodal) in [
+            (SupernodalThreshold::FORCE_SIMPLICIAL, false),
+            (SupernodalThreshold::FORCE_SUPERNODAL, true),
+        ] {
+            for ordering in [OrderingChoice::Amd, OrderingChoice::Metis] {
+                let p =
+                    SymbolicPencil::build(k.as_ref(), m.as_ref(), ordering, 0, threshold).unwrap();
+                assert_eq!(
+                    matches!(p.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)),
+                    supernodal
+                );
+                match p.factor(k.as_ref(), m.as_ref(), -0.5, Par::Seq) {
+                    Err(ModalError::Singular { dof, .. }) => assert_eq!(dof, loose),
+                    other => panic!("expected Singular, got {other:?}"),
+                }
+                // inertia = eigenvalue count below the shift
+                let (k2, m2) = laplacian_with_loose_dof(14, usize::MAX);
+                let p = SymbolicPencil::build(k2.as_ref(), m2.as_ref(), ordering, 0, threshold)
+                    .unwrap();
+                // eigenvalues 6 − 2(cos a + cos b + cos c), a = iπ/15
+                let mu: Vec<f64> = (1..=14)
+                    .map(|i| 2.0 * (i as f64 * std::f64::consts::PI / 15.0).cos())
+                    .collect();
+                for sigma in [0.5, 4.1, 7.3] {
+                    let mut below = 0;
+                    for a in &mu {
+                        for b in &mu {
+                            below += mu.iter().filter(|&c| 6.0 - a - b - c < sigma).count();
+                        }
+                    }
+                    let f = p.factor(k2.as_ref(), m2.as_ref(), sigma, Par::Seq).unwrap();
+                    assert_eq!(f.negative_pivots(), below, "sigma {sigma}");
+                }
+            }
+        }
+    }
+}

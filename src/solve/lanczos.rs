@@ -1,0 +1,457 @@
+//! Shift-invert block Lanczos in the M-inner product with thick restart,
+//! locking and full (CGS2) re-orthogonalisation.
+//!
+//! The operator is `A = (K − σM)⁻¹M`, self-adjoint in the (semi-)inner
+//! product `⟨x, y⟩ = xᵀMy`; its eigenvalues `θ = 1/(λ − σ)` put the wanted
+//! modes (the lowest λ above σ) at the top of the spectrum, well separated
+//! (spectral transformation, Ericsson & Ruhe 1980). Working in the
+//! M-inner product needs no factor of M, so a singular (lumped, massless
+//! DOFs) M is fine: every vector the iteration creates is an image of `A`,
+//! which has no component in the infinite-eigenvalue directions, and the
+//! returned vectors are additionally *purified* by one implicit operator step
+//! (`x = Ay/θ`, Ericsson & Ruhe 1980 §4; Nour-Omid, Parlett, Ericsson &
+//! Jensen 1987), which costs nothing: `Ay = θy + Q_{j+1} B_j s_j`.
+//!
+//! A block size p ≥ 2 (Grimes, Lewis & Simon 1994) finds eigenvalues of
+//! multiplicity ≤ p directly; higher multiplicities (3D symmetric models
+//! have 3- and 6-fold ones) are caught by the Sturm count in the driver,
+//! which calls [`BlockLanczos::fresh_start`] to continue from a new random
+//! block deflated against the locked modes.
+//!
+//! State and invariants (`V` = basis, `X` = locked):
+//! `A V = V T + Q B Eᵀ` with `VᵀMV = I`, `QᵀMQ = I`, `QᵀMV = 0`,
+//! `XᵀM[V Q] = 0`, `E` selecting the last block of `V`. `T = VᵀMAV` is kept
+//! in full (not just block tridiagonal): with full re-orthogonalisation the
+//! coefficients are available anyway, and after a thick restart (Wu & Simon
+//! 2000) `T` is a diagonal plus coupling, which the full form absorbs. The
+//! Ritz residual of `(θ, y = Vs)` is `‖B Eᵀs‖₂` (Parlett 1998, ch. 13).
+
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef, Side};
+
+use super::error::ModalError;
+use super::factor::ShiftedFactor;
+use super::ortho::{orthonormalize, Mass};
+
+/// θ ratio from which converged leading Ritz values are locked at once
+/// followed by a fresh restart (see [`BlockLanczos::converge`]).
+pub(crate) const SCALE_GAP: f64 = 1e3;
+
+/// Why [`BlockLanczos::converge`] stopped early.
+#[derive(Debug)]
+pub(crate) enum Stop {
+    /// Step budget exhausted with this many modes converged.
+    Budget(usize),
+    /// A re-factorization failed.
+    Failed(ModalError),
+}
+
+/// Counts and applies `A = (K − σM)⁻¹M`.
+#[derive(Debug)]
+pub(crate) struct ShiftInvert<'a> {
+    pub factor: ShiftedFactor<'a>,
+    pub mass: Mass<'a>,
+    pub applications: usize,
+}
+
+impl ShiftInvert<'_> {
+    /// `(K − σM)⁻¹ mx` for a block `mx = Mx`.
+    fn solve(&mut self, mx: MatRef<'_, f64>) -> Mat<f64> {
+        let mut w = mx.to_owned();
+        self.factor.solve_in_place(w.as_mut(), self.mass.par);
+        self.applications += w.ncols();
+        w
+    }
+}
+
+/// Deterministic start vectors (SplitMix64): reproducible runs, no
+/// dependency on a random-number crate.
+#[derive(Debug)]
+struct SplitMix64(u64);
+
+impl SplitMix64 {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        (z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+    }
+}
+
+/// Ritz pairs of the current basis, θ descending.
+#[derive(Debug)]
+struct Ritz {
+    theta: Vec<f64>,
+    vectors: Mat<f64>,
+    residual: Vec<f64>,
+}
+
+/// The block Lanczos iteration; see the module documentation.
+#[derive(Debug)]
+pub(crate) struct BlockLanczos<'a> {
+    op: ShiftInvert<'a>,
+    block: usize,
+    tol: f64,
+    locked: Mat<f64>,
+    purified: Mat<f64>,
+    locked_theta: Vec<f64>,
+    basis: Mat<f64>,
+    dim: usize,
+    t: Mat<f64>,
+    next: Mat<f64>,
+    next_mass: Mat<f64>,
+    coupling: Mat<f64>,
+    last_block: usize,
+    rng: SplitMix64,
+    /// Block steps taken so far.
+    pub steps: usize,
+    /// Restarts (thick, scale-gap and Sturm-driven).
+    pub restarts: usize,
+}
+
+impl<'a> BlockLanczos<'a> {
+    pub fn new(op: ShiftInvert<'a>, block: usize, tol: f64) -> Self {
+        let n = op.factor_dim();
+        let mut this = Self {
+            op,
+            block: block.max(1),
+            tol,
+            locked: Mat::zeros(n, 0),
+            purified: Mat::zeros(n, 0),
+            locked_theta: vec![],
+            basis: Mat::zeros(n, 0),
+            dim: 0,
+            t: Mat::zeros(0, 0),
+            next: Mat::zeros(n, 0),
+            next_mass: Mat::zeros(n, 0),
+            coupling: Mat::zeros(0, 0),
+            last_block: 0,
+            rng: SplitMix64(0x5EED_B00D),
+            steps: 0,
+            restarts: 0,
+        };
+        this.fresh_start();
+        this
+    }
+
+    /// Operator applications (columns solved) so far.
+    pub fn applications(&self) -> usize {
+        self.op.applications
+    }
+
+    /// The current operator factorization.
+    pub fn factor(&self) -> &ShiftedFactor<'a> {
+        &self.op.factor
+    }
+
+    /// Locked modes: purified vectors (M-normalised to first order) and θ.
+    pub fn locked(&self) -> (MatRef<'_, f64>, &[f64]) {
+        (self.purified.as_ref(), &self.locked_theta)
+    }
+
+    fn n(&self) -> usize {
+        self.locked.nrows()
+    }
+
+    /// Discards the unconverged basis and restarts from a random block
+    /// M-orthogonal to the locked modes. This is the deflated restart the
+    /// driver uses when the Sturm count reports missing modes: a Krylov space
+    /// that lacks a direction of a multiple eigenvalue never acquires it in
+    /// exact arithmetic, a new random block does.
+    pub fn fresh_start(&mut self) {
+        self.dim = 0;
+        let (q, mq) = self.random_block(self.block, None);
+        self.next = q;
+        self.next_mass = mq;
+        self.restarts += 1;
+    }
+
+    /// `A·random`, M-orthonormalised against the locked modes, the basis and
+    /// `extra`. Applying `A` puts the vectors into the range of `A` (no
+    /// components in massless directions). Fewer columns come back when the
+    /// space is exhausted.
+    fn random_block(
+        &mut self,
+        cols: usize,
+        extra: Option<MatRef<'_, f64>>,
+    ) -> (Mat<f64>, Mat<f64>) {
+        let n = self.n();
+        let z = Mat::from_fn(n, cols, |_, _| self.rng.uniform());
+        let mz = self.op.mass.apply(z.as_ref());
+        let w = self.op.solve(mz.as_ref());
+        let mut bases = vec![self.locked.as_ref(), self.basis.get(.., ..self.dim)];
+        if let Some(e) = extra {
+            bases.push(e);
+        }
+        let o = orthonormalize(w, &bases, self.op.mass);
+        (o.q, o.mq)
+    }
+
+    /// Basis size for `r` wanted modes: about twice the wanted count and at
+    /// least eight blocks (small models simply exhaust the space earlier:
+    /// SVQB drops the directions that no longer exist).
+    fn capacity(&self, r: usize) -> usize {
+        let p = self.block;
+        let want = (2 * r).max(r + 4 * p).max(8 * p);
+        want.div_ceil(p) * p
+    }
+
+    fn ensure_storage(&mut self, cols: usize) {
+        if self.basis.ncols() < cols {
+            let n = self.n();
+            let mut basis = Mat::zeros(n, cols);
+            basis
+                .get_mut(.., ..self.dim)
+                .copy_from(self.basis.get(.., ..self.dim));
+            self.basis = basis;
+            let mut t = Mat::zeros(cols, cols);
+            t.get_mut(..self.dim, ..self.dim)
+                .copy_from(self.t.get(..self.dim, ..self.dim));
+            self.t = t;
+        }
+    }
+
+    /// One block step: append the next block, apply `A`, re-orthogonalise,
+    /// extend `T`, and produce the following block (refilled with random
+    /// directions where the new block is rank deficient, GLS 1994 §3).
+    fn expand(&mut self) {
+        let pc = self.next.ncols();
+        let j = self.dim;
+        self.ensure_storage(j + pc);
+        self.basis.get_mut(.., j..j + pc).copy_from(&self.next);
+        let w = self.op.solve(self.next_mass.as_ref());
+        let o = orthonormalize(
+            w,
+            &[self.locked.as_ref(), self.basis.get(.., ..j + pc)],
+            self.op.mass,
+        );
+        // the coefficients against the locked modes are dropped: that is the deflation
+        let h = &o.coef[1];
+        for c in 0..pc {
+            for i in 0..j + pc {
+                self.t[(i, j + c)] = h[(i, c)];
+                self.t[(j + c, i)] = h[(i, c)];
+            }
+        }
+        for a in 0..pc {
+            for b in 0..a {
+                let s = 0.5 * (h[(j + a, b)] + h[(j + b, a)]);
+                self.t[(j + a, j + b)] = s;
+                self.t[(j + b, j + a)] = s;
+            }
+        }
+        self.dim = j + pc;
+        self.last_block = pc;
+        let (mut q, mut mq, mut coupling) = (o.q, o.mq, o.r);
+        let missing = self.block.saturating_sub(q.ncols());
+        if missing > 0 {
+            let (qr, mqr) = self.random_block(missing, Some(q.as_ref()));
+            q = concat(q.as_ref(), qr.as_ref());
+            mq = concat(mq.as_ref(), mqr.as_ref());
+            let mut padded = Mat::zeros(q.ncols(), pc);
+            padded.get_mut(..coupling.nrows(), ..).copy_from(&coupling);
+            coupling = padded;
+        }
+        self.next = q;
+        self.next_mass = mq;
+        self.coupling = coupling;
+    }
+
+    fn ritz(&self) -> Ritz {
+        let d = self.dim;
+        let t = Mat::from_fn(d, d, |i, j| 0.5 * (self.t[(i, j)] + self.t[(j, i)]));
+        let (u, s) = match t.self_adjoint_eigen(Side::Lower) {
+            Ok(e) => {
+                let s = e.S().column_vector();
+                (e.U().to_owned(), (0..d).map(|i| s[i]).collect::<Vec<_>>())
+            }
+            // faer's dense EVD does not fail on finite symmetric input; an
+            // empty result makes the caller see no convergence and hit its budget
+            Err(_) => (Mat::zeros(d, 0), vec![]),
+        };
+        let k = s.len();
+        let vectors = Mat::from_fn(d, k, |i, c| u[(i, k - 1 - c)]);
+        let theta: Vec<f64> = (0..k).map(|c| s[k - 1 - c]).collect();
+        let residual = if self.next.ncols() == 0 || self.last_block == 0 {
+            vec![0.0; k]
+        } else {
+            let last = vectors.get(d - self.last_block..d, ..);
+            let r = &self.coupling * last;
+            (0..k).map(|c| r.col(c).norm_l2()).collect()
+        };
+        Ritz {
+            theta,
+            vectors,
+            residual,
+        }
+    }
+
+    fn converged(&self, ritz: &Ritz, i: usize) -> bool {
+        ritz.residual[i] <= self.tol * ritz.theta[i].abs()
+    }
+
+    /// Moves Ritz pairs `lock` to the locked set (purifying them) and
+    /// compresses the basis to the Ritz vectors `keep` (thick restart).
+    fn lock_and_compress(&mut self, ritz: &Ritz, lock: &[usize], keep: &[usize]) {
+        let (n, d, par) = (self.n(), self.dim, self.op.mass.par);
+        let v = self.basis.get(.., ..d);
+        if !lock.is_empty() {
+            let s = Mat::from_fn(d, lock.len(), |i, c| ritz.vectors[(i, lock[c])]);
+            let mut y = Mat::zeros(n, lock.len());
+            matmul(y.as_mut(), Accum::Replace, v, s.as_ref(), 1.0, par);
+            let mut yp = y.clone();
+            if self.next.ncols() > 0 && self.last_block > 0 {
+                // Ay = θy + Q B Eᵀs  =>  purified x = Ay/θ = y + Q (B Eᵀs)/θ
+                let mut c = &self.coupling * s.get(d - self.last_block..d, ..);
+                for (col, &l) in lock.iter().enumerate() {
+                    let inv = 1.0 / ritz.theta[l];
+                    c.col_mut(col).iter_mut().for_each(|x| *x *= inv);
+                }
+                matmul(
+                    yp.as_mut(),
+                    Accum::Add,
+                    self.next.as_ref(),
+                    c.as_ref(),
+                    1.0,
+                    par,
+                );
+            }
+            self.locked = concat(self.locked.as_ref(), y.as_ref());
+            self.purified = concat(self.purified.as_ref(), yp.as_ref());
+            self.locked_theta
+                .extend(lock.iter().map(|&l| ritz.theta[l]));
+        }
+        let s = Mat::from_fn(d, keep.len(), |i, c| ritz.vectors[(i, keep[c])]);
+        let mut kept = Mat::zeros(n, keep.len());
+        if !keep.is_empty() {
+            matmul(kept.as_mut(), Accum::Replace, v, s.as_ref(), 1.0, par);
+        }
+        self.basis.get_mut(.., ..keep.len()).copy_from(&kept);
+        self.dim = keep.len();
+        let d = self.dim;
+        self.t.get_mut(..d, ..d).fill(0.0);
+        for (i, &kp) in keep.iter().enumerate() {
+            self.t[(i, i)] = ritz.theta[kp];
+        }
+        self.last_block = 0;
+    }
+
+    /// Iterates until the `want` algebraically largest θ (locked included)
+    /// have converged and are locked. Returns early, with fewer locked, if
+    /// the Krylov space is exhausted (all finite eigenpairs found).
+    ///
+    /// Converged leading Ritz values separated from the rest by a θ ratio of
+    /// `SCALE_GAP` or more (rigid-body modes at a small negative shift have
+    /// θ ≈ 1/|σ|, far above the elastic ones) are locked at once and the
+    /// iteration restarts from the next Ritz vectors: rounding errors in `T`
+    /// scale with the largest θ in the basis, so keeping them would limit the
+    /// attainable accuracy of the elastic modes.
+    ///
+    /// At such a scale gap `reshift` is offered the lowest unlocked Ritz
+    /// value λ̂; if it returns a new factorization the iteration continues
+    /// with that operator. The driver uses this to leave the tiny default
+    /// shift once the rigid-body modes are locked: the attainable relative
+    /// residual of the other modes is about ε‖K − σM‖/|σ|, so a shift
+    /// 1e-10 of the spectrum's scale would cap them near 1e-7.
+    pub fn converge(
+        &mut self,
+        want: usize,
+        budget: usize,
+        progress: &mut dyn FnMut(usize, usize),
+        reshift: &mut dyn FnMut(f64) -> Result<Option<ShiftedFactor<'a>>, ModalError>,
+    ) -> Result<(), Stop> {
+        loop {
+            let nl = self.locked.ncols();
+            if want <= nl {
+                return Ok(());
+            }
+            let r = want - nl;
+            if self.next.ncols() == 0 {
+                // exhausted: the basis is an invariant subspace, Ritz pairs are exact
+                if self.dim > 0 {
+                    let ritz = self.ritz();
+                    let take = r.min(ritz.theta.len());
+                    let lock: Vec<usize> = (0..take).collect();
+                    let keep: Vec<usize> = (take..ritz.theta.len()).collect();
+                    self.lock_and_compress(&ritz, &lock, &keep);
+                    if take == r {
+                        continue;
+                    }
+                }
+                return Ok(());
+            }
+            let cap = self.capacity(r);
+            let pc = self.next.ncols();
+            if self.dim > 0 && self.dim + pc > cap {
+                let ritz = self.ritz();
+                let top = r.min(ritz.theta.len());
+                let lock: Vec<usize> = (0..top).filter(|&i| self.converged(&ritz, i)).collect();
+                let keep_n = (r - lock.len() + self.block)
+                    .max(cap / 2)
+                    .min(cap.saturating_sub(pc));
+                let keep: Vec<usize> = (0..ritz.theta.len())
+                    .filter(|i| !lock.contains(i))
+                    .take(keep_n)
+                    .collect();
+                self.lock_and_compress(&ritz, &lock, &keep);
+                self.restarts += 1;
+                continue;
+            }
+            self.expand();
+            self.steps += 1;
+            let ritz = self.ritz();
+            let k = ritz.theta.len();
+            let lead = (0..k).take_while(|&i| self.converged(&ritz, i)).count();
+            progress(self.steps, nl + lead.min(r));
+            if lead >= r {
+                let lock: Vec<usize> = (0..r).collect();
+                let keep: Vec<usize> = (r..k).collect();
+                self.lock_and_compress(&ritz, &lock, &keep);
+                return Ok(());
+            }
+            if let Some(split) = (1..=lead)
+                .rev()
+                .find(|&i| i < k && ritz.theta[i - 1].abs() > SCALE_GAP * ritz.theta[i].abs())
+            {
+                let lock: Vec<usize> = (0..split).collect();
+                let next: Vec<usize> = (split..k).take(self.block).collect();
+                self.lock_and_compress(&ritz, &lock, &next);
+                let sigma = self.op.factor.shift();
+                if let Some(factor) =
+                    reshift(sigma + 1.0 / ritz.theta[split]).map_err(Stop::Failed)?
+                {
+                    let new_sigma = factor.shift();
+                    for t in &mut self.locked_theta {
+                        *t = 1.0 / (sigma + 1.0 / *t - new_sigma);
+                    }
+                    self.op.factor = factor;
+                }
+                let start = self.basis.get(.., ..self.dim).to_owned();
+                self.dim = 0;
+                let o = orthonormalize(start, &[self.locked.as_ref()], self.op.mass);
+                self.next = o.q;
+                self.next_mass = o.mq;
+                self.restarts += 1;
+                continue;
+            }
+            if self.steps >= budget {
+                return Err(Stop::Budget(nl + lead));
+            }
+        }
+    }
+}
+
+impl ShiftInvert<'_> {
+    fn factor_dim(&self) -> usize {
+        self.mass.m.nrows()
+    }
+}
+
+fn concat(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
+    let mut c = Mat::zeros(a.nrows(), a.ncols() + b.ncols());
+    c.get_mut(.., ..a.ncols()).copy_from(a);
+    c.get_mut(.., a.ncols()..).copy_from(b);
+    c
+}

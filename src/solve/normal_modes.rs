@@ -1,0 +1,191 @@
+//! Normal modes of a model (SOL 103): assembly, the EIGRL/EIGR selection, the sparse
+//! eigen-solution, and the results mapped back to grids.
+
+use super::{solve_modes, ModalError, ModalOptions, ModalProgress, ModalSolution};
+use crate::fe::assembly::{assemble, AssemblyOptions, Assembled};
+use crate::fe::dofs::{AssemblyError, DofMap};
+use crate::model::Model;
+use std::f64::consts::PI;
+
+#[derive(Debug, thiserror::Error)]
+pub enum ModesError {
+    #[error(transparent)]
+    Assembly(#[from] AssemblyError),
+    #[error("METHOD = {0} selects no EIGRL or EIGR card")]
+    MissingMethod(u32),
+    #[error("no mode count given and the deck selects no EIGRL/EIGR: pass a count")]
+    NoSelection,
+    #[error("the model is singular: grid {node} component {component} is unrestrained (a mechanism, or a missing support with a positive shift); {detail}")]
+    Mechanism {
+        node: u32,
+        component: u8,
+        detail: String,
+    },
+    #[error(transparent)]
+    Solver(ModalError),
+}
+
+/// What the user asks for; unset fields come from the deck's EIGRL/EIGR.
+#[derive(Debug, Clone, Default)]
+pub struct ModesRequest {
+    pub count: Option<usize>,
+    /// Frequency range in Hz.
+    pub range_hz: (Option<f64>, Option<f64>),
+    pub assembly: AssemblyOptions,
+}
+
+/// Modes of a model, unit generalised mass.
+#[derive(Debug, Clone)]
+pub struct Modes {
+    pub eigenvalues: Vec<f64>,
+    pub frequencies_hz: Vec<f64>,
+    pub generalized_mass: Vec<f64>,
+    /// Effective mass of each mode per basic direction (Tx, Ty, Tz, Rx, Ry, Rz about the origin).
+    pub effective_mass: Vec<[f64; 6]>,
+    /// Reduced eigenvectors (one column per mode).
+    pub solution: ModalSolution,
+    pub dofs: DofMap,
+    /// Free unknowns of the eigenproblem.
+    pub n_dof: usize,
+    pub dropped_mass: f64,
+}
+
+impl Modes {
+    /// Mode `i` (0-based) at every grid in basic: [ux, uy, uz, rx, ry, rz].
+    pub fn shape(&self, i: usize) -> Vec<[f64; 6]> {
+        let col: Vec<f64> = self.solution.vectors.col(i).iter().copied().collect();
+        self.dofs.grid_displacements(&col)
+    }
+}
+
+/// The eigenvalue method the deck selects (METHOD = n, or the only EIGRL/EIGR).
+fn deck_selection(model: &Model) -> Result<(Option<usize>, (Option<f64>, Option<f64>)), ModesError> {
+    let from_eigrl = |e: &crate::model::Eigrl| (e.nd.map(|n| n as usize), (e.v1, e.v2));
+    let from_eigr = |e: &crate::model::Eigr| (e.nd.map(|n| n as usize), (e.f1, e.f2));
+    match model.method_selection() {
+        Some(id) => {
+            if let Some(e) = model.eigrls.get(id) {
+                Ok(from_eigrl(e))
+            } else if let Some(e) = model.eigrs.get(id) {
+                Ok(from_eigr(e))
+            } else {
+                Err(ModesError::MissingMethod(id))
+            }
+        }
+        None => match (model.eigrls.as_slice(), model.eigrs.as_slice()) {
+            ([e], []) => Ok(from_eigrl(e)),
+            ([], [e]) => Ok(from_eigr(e)),
+            _ => Ok((None, (None, None))),
+        },
+    }
+}
+
+/// Rigid-body motions of the reduced unknowns: six columns (Tx … Rz about the basic origin).
+fn rigid_body_vectors(model: &Model, dofs: &DofMap) -> Vec<[f64; 6]> {
+    let mut out = vec![[0.0; 6]; dofs.len()];
+    for (r, row) in out.iter_mut().enumerate() {
+        let p = dofs.owner_point(r);
+        if p >= dofs.n_grids {
+            continue;
+        }
+        let node = &model.nodes.as_slice()[p];
+        let x = node.position;
+        let t = model.displacement_axes(node.id).expect("resolved");
+        let (_, comp) = dofs.describe(r);
+        let slot = comp as usize - 1;
+        // CD direction of this component in basic.
+        let dir = t.column(slot % 3).into_owned();
+        for (j, v) in row.iter_mut().enumerate() {
+            // Rigid motion j at x: translation e_j, or rotation e_(j-3) × x (rotations: e_(j-3)).
+            let motion_t = if j < 3 {
+                nalgebra::Vector3::ith(j, 1.0)
+            } else {
+                nalgebra::Vector3::<f64>::ith(j - 3, 1.0).cross(&x)
+            };
+            let motion_r = if j < 3 { nalgebra::Vector3::zeros() } else { nalgebra::Vector3::ith(j - 3, 1.0) };
+            *v = if slot < 3 { dir.dot(&motion_t) } else { dir.dot(&motion_r) };
+        }
+    }
+    out
+}
+
+/// Normal modes of `model`: the deck's EIGRL/EIGR unless `request` says otherwise.
+pub fn normal_modes(
+    model: &Model,
+    request: &ModesRequest,
+    progress: &dyn Fn(ModalProgress),
+) -> Result<Modes, ModesError> {
+    let (deck_count, deck_range) = deck_selection(model)?;
+    let count = request.count.or(deck_count);
+    let range_hz = (request.range_hz.0.or(deck_range.0), request.range_hz.1.or(deck_range.1));
+    if count.is_none() && range_hz.1.is_none() {
+        return Err(ModesError::NoSelection);
+    }
+    let to_lambda = |f: Option<f64>| f.map(|f| (2.0 * PI * f).powi(2));
+    let Assembled {
+        k,
+        m,
+        dofs,
+        dropped_mass,
+        ..
+    } = assemble(model, &request.assembly)?;
+    let opts = ModalOptions {
+        count,
+        range: (to_lambda(range_hz.0.filter(|&f| f > 0.0)), to_lambda(range_hz.1)),
+        ..Default::default()
+    };
+    let solution = solve_modes(&k, &m, &opts, progress).map_err(|e| match e {
+        ModalError::Singular { dof, shift, pivot } => {
+            let (node, component) = dofs.describe(dof);
+            ModesError::Mechanism {
+                node,
+                component,
+                detail: format!("zero pivot {pivot:e} of K − σM at σ = {shift:e}"),
+            }
+        }
+        other => ModesError::Solver(other),
+    })?;
+    let n_modes = solution.eigenvalues.len();
+    let rigid = rigid_body_vectors(model, &dofs);
+    let mut effective_mass = Vec::with_capacity(n_modes);
+    let mut generalized_mass = Vec::with_capacity(n_modes);
+    let mut mphi = vec![0.0; dofs.len()];
+    for i in 0..n_modes {
+        let phi = solution.vectors.col(i);
+        mphi.iter_mut().for_each(|v| *v = 0.0);
+        let mref = m.as_ref();
+        for j in 0..dofs.len() {
+            let pj = phi[j];
+            if pj == 0.0 {
+                continue;
+            }
+            let rows = mref.row_idx_of_col_raw(j);
+            let vals = mref.val_of_col(j);
+            for (&r, &v) in rows.iter().zip(vals) {
+                mphi[r] += v * pj;
+            }
+        }
+        generalized_mass.push((0..dofs.len()).map(|j| phi[j] * mphi[j]).sum());
+        let mut gamma = [0.0; 6];
+        for (r, row) in rigid.iter().enumerate() {
+            for j in 0..6 {
+                gamma[j] += mphi[r] * row[j];
+            }
+        }
+        effective_mass.push(gamma.map(|g| g * g));
+    }
+    Ok(Modes {
+        frequencies_hz: solution
+            .eigenvalues
+            .iter()
+            .map(|&l| l.signum() * l.abs().sqrt() / (2.0 * PI))
+            .collect(),
+        eigenvalues: solution.eigenvalues.clone(),
+        generalized_mass,
+        effective_mass,
+        n_dof: dofs.len(),
+        solution,
+        dofs,
+        dropped_mass,
+    })
+}

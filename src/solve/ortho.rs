@@ -1,0 +1,216 @@
+//! Block orthonormalisation in the M-inner product.
+//!
+//! Lanczos vectors must stay M-orthogonal to working precision, or Ritz
+//! values repeat ("ghosts", the duplicates seen with faer's vector-by-vector
+//! Lanczos, notes §2.4). Full re-orthogonalisation is done as *block*
+//! classical Gram–Schmidt applied twice (CGS2; "twice is enough", Giraud,
+//! Langou & Rozložník 2005), so the work is matrix–matrix products
+//! (GEMM-bound, not the memory-bound dot/axpy loop of MGS), followed by an
+//! SVQB orthonormalisation of the block (Stathopoulos & Wu 2002) whose
+//! eigen-decomposition of the block Gram matrix reveals rank deficiency (a
+//! converged invariant subspace) instead of dividing by a tiny pivot as
+//! Cholesky-QR would. Singular M is fine: only `M·x` is ever needed, and
+//! vectors with no mass component simply have zero M-norm.
+
+use faer::linalg::matmul::matmul;
+use faer::sparse::linalg::matmul::sparse_dense_matmul;
+use faer::sparse::SparseColMatRef;
+use faer::{Accum, Mat, MatRef, Par, Side};
+
+/// Relative M-norm below which a direction is considered already contained
+/// in the span of the bases (or of the other block columns).
+const DROP: f64 = 1e-10;
+
+/// `x ↦ Mx` with the parallelism of the solve.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Mass<'a> {
+    pub m: SparseColMatRef<'a, usize, f64>,
+    pub par: Par,
+}
+
+impl Mass<'_> {
+    pub fn apply(&self, x: MatRef<'_, f64>) -> Mat<f64> {
+        let mut y = Mat::zeros(x.nrows(), x.ncols());
+        sparse_dense_matmul(y.as_mut(), Accum::Replace, self.m, x, 1.0, self.par);
+        y
+    }
+}
+
+/// Result of [`orthonormalize`]: `w = Σ_b bases[b]·coef[b] + q·r` with
+/// `qᵀMq = I` and `q` M-orthogonal to every basis.
+#[derive(Debug)]
+pub(crate) struct Orthonormalized {
+    pub q: Mat<f64>,
+    pub mq: Mat<f64>,
+    pub coef: Vec<Mat<f64>>,
+    pub r: Mat<f64>,
+}
+
+/// M-orthonormalises the block `w` against `bases` (each with M-orthonormal
+/// columns, mutually M-orthogonal) by CGS2, then within itself by SVQB, then
+/// once more against the bases to remove what SVQB's scaling amplified.
+/// Directions whose M-norm falls below `DROP` times their original norm are
+/// dropped (`q` may have fewer columns than `w`).
+pub(crate) fn orthonormalize(
+    mut w: Mat<f64>,
+    bases: &[MatRef<'_, f64>],
+    mass: Mass<'_>,
+) -> Orthonormalized {
+    let par = mass.par;
+    let mut mw = mass.apply(w.as_ref());
+    let before = column_m_norms(w.as_ref(), mw.as_ref());
+    let mut coef: Vec<Mat<f64>> = bases
+        .iter()
+        .map(|b| Mat::zeros(b.ncols(), w.ncols()))
+        .collect();
+    for pass in 0..2 {
+        if pass > 0 {
+            mw = mass.apply(w.as_ref());
+        }
+        for (c, h) in coef
+            .iter_mut()
+            .zip(project_out(&mut w, mw.as_ref(), bases, par))
+        {
+            *c += h;
+        }
+    }
+    mw = mass.apply(w.as_ref());
+    let (mut q, mq, r1) = svqb(w.as_ref(), mw.as_ref(), &before, par);
+    // clean-up pass: SVQB divides by the block's singular values, which
+    // amplifies the (tiny) components left along the bases
+    let h = project_out(&mut q, mq.as_ref(), bases, par);
+    for (c, h) in coef.iter_mut().zip(h) {
+        matmul(c.as_mut(), Accum::Add, h.as_ref(), r1.as_ref(), 1.0, par);
+    }
+    let mq = mass.apply(q.as_ref());
+    let ones = vec![1.0; q.ncols()];
+    let (q, mq, r2) = svqb(q.as_ref(), mq.as_ref(), &ones, par);
+    let r = &r2 * &r1;
+    Orthonormalized { q, mq, coef, r }
+}
+
+/// One block-CGS pass: `h_b = bᵀ(Mw)` for every basis, then `w ← w − Σ b h_b`.
+fn project_out(
+    w: &mut Mat<f64>,
+    mw: MatRef<'_, f64>,
+    bases: &[MatRef<'_, f64>],
+    par: Par,
+) -> Vec<Mat<f64>> {
+    let h: Vec<Mat<f64>> = bases
+        .iter()
+        .map(|b| {
+            let mut h = Mat::zeros(b.ncols(), mw.ncols());
+            if b.ncols() > 0 {
+                matmul(h.as_mut(), Accum::Replace, b.transpose(), mw, 1.0, par);
+            }
+            h
+        })
+        .collect();
+    for (b, h) in bases.iter().zip(&h) {
+        if b.ncols() > 0 {
+            matmul(w.as_mut(), Accum::Add, *b, h.as_ref(), -1.0, par);
+        }
+    }
+    h
+}
+
+fn column_m_norms(w: MatRef<'_, f64>, mw: MatRef<'_, f64>) -> Vec<f64> {
+    (0..w.ncols())
+        .map(|j| (w.col(j).transpose() * mw.col(j)).max(0.0).sqrt())
+        .collect()
+}
+
+/// SVQB: `G = wᵀMw`, scaled to unit diagonal, `G = UΛUᵀ`; returns
+/// `q = w D U Λ^{-1/2}` (kept directions only), `Mq`, and `r` with `w ≈ q r`.
+fn svqb(
+    w: MatRef<'_, f64>,
+    mw: MatRef<'_, f64>,
+    reference: &[f64],
+    par: Par,
+) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+    let p = w.ncols();
+    let g = w.transpose() * mw;
+    let d: Vec<f64> = (0..p)
+        .map(|j| {
+            let nj = g[(j, j)].max(0.0).sqrt();
+            if nj > DROP * reference[j] && nj > 0.0 {
+                1.0 / nj
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let gs = Mat::from_fn(p, p, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]) * d[i] * d[j]);
+    let (u, lambda) = match gs.self_adjoint_eigen(Side::Lower) {
+        Ok(e) => {
+            let s = e.S().column_vector();
+            (e.U().to_owned(), (0..p).map(|i| s[i]).collect::<Vec<_>>())
+        }
+        Err(_) => (Mat::zeros(p, 0), vec![]),
+    };
+    let keep: Vec<usize> = (0..lambda.len())
+        .filter(|&i| lambda[i] > DROP * DROP)
+        .collect();
+    let k = keep.len();
+    // transform: w -> q = w * Z, Z = D U_k Λ_k^{-1/2}; r = Λ_k^{1/2} U_kᵀ D^{-1}
+    let z = Mat::from_fn(p, k, |i, c| d[i] * u[(i, keep[c])] / lambda[keep[c]].sqrt());
+    let r = Mat::from_fn(k, p, |c, j| {
+        if d[j] > 0.0 {
+            lambda[keep[c]].sqrt() * u[(j, keep[c])] / d[j]
+        } else {
+            0.0
+        }
+    });
+    let mut q = Mat::zeros(w.nrows(), k);
+    let mut mq = Mat::zeros(w.nrows(), k);
+    if k > 0 {
+        matmul(q.as_mut(), Accum::Replace, w, z.as_ref(), 1.0, par);
+        matmul(mq.as_mut(), Accum::Replace, mw, z.as_ref(), 1.0, par);
+    }
+    (q, mq, r)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::sparse::{SparseColMat, Triplet};
+
+    fn diag_mass(n: usize) -> SparseColMat<usize, f64> {
+        // singular mass: every third DOF massless
+        let t: Vec<_> = (0..n)
+            .map(|i| Triplet::new(i, i, if i % 3 == 0 { 0.0 } else { 1.0 + i as f64 }))
+            .collect();
+        SparseColMat::try_new_from_triplets(n, n, &t).unwrap()
+    }
+
+    #[test]
+    fn cgs2_svqb_gives_m_orthonormal_block_and_drops_dependent_columns() {
+        let n = 60;
+        let m = diag_mass(n);
+        let mass = Mass {
+            m: m.as_ref(),
+            par: Par::Seq,
+        };
+        let basis0 = Mat::from_fn(n, 4, |i, j| ((i * 7 + j * 13) % 11) as f64 - 5.0);
+        let b = orthonormalize(basis0, &[], mass);
+        assert_eq!(b.q.ncols(), 4);
+        // block with a column that is a combination of the basis and one duplicate
+        let mut w = Mat::from_fn(n, 3, |i, j| ((i * 3 + j * 5) % 7) as f64 + 0.1 * i as f64);
+        for i in 0..n {
+            w[(i, 1)] = b.q[(i, 0)] - 2.0 * b.q[(i, 2)];
+            w[(i, 2)] = 3.0 * w[(i, 0)];
+        }
+        let o = orthonormalize(w.clone(), &[b.q.as_ref()], mass);
+        assert_eq!(o.q.ncols(), 1);
+        let mq = mass.apply(o.q.as_ref());
+        let g = o.q.transpose() * &mq;
+        assert!((g[(0, 0)] - 1.0).abs() < 1e-14);
+        let cross = b.q.transpose() * &mq;
+        assert!(cross.norm_max() < 1e-14);
+        // reconstruction w = B coef + q r
+        let rec = &b.q * &o.coef[0] + &o.q * &o.r;
+        let mdiff = mass.apply((&rec - &w).as_ref());
+        let err = ((&rec - &w).transpose() * &mdiff).norm_max().sqrt();
+        assert!(err < 1e-12 * w.norm_max(), "reconstruction error {err}");
+    }
+}

@@ -1,0 +1,98 @@
+//! Normal modes of the Nastran validation corpus against the frequencies MSC/NX Nastran
+//! computed (../shared/validation/nastran/manifest.json): within 0.5 % for bar, beam, rod,
+//! spring, mass and rigid-element models, 2 % where shells or solids are present. Rigid-body
+//! modes must come out below 1e-3 of the first elastic frequency.
+
+use boomdyn::io::bdf;
+use boomdyn::solve::normal_modes::{normal_modes, ModesRequest};
+use std::path::Path;
+
+struct Case {
+    name: String,
+    deck: std::path::PathBuf,
+    reference: Vec<f64>,
+    has_continuum: bool,
+}
+
+fn cases() -> Vec<Case> {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/validation/nastran");
+    let manifest: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(root.join("manifest.json")).unwrap()).unwrap();
+    let mut out = Vec::new();
+    for c in manifest["cases"].as_array().unwrap() {
+        let reference = &c["reference"];
+        // Modes inside the deck's own EIGRL range where the manifest separates them.
+        let freqs = reference
+            .get("frequencies_hz_in_eigrl_range")
+            .or_else(|| reference.get("frequencies_hz_with_eigenvectors"))
+            .or_else(|| reference.get("frequencies_hz"));
+        let Some(freqs) = freqs.and_then(|f| f.as_array()) else {
+            continue;
+        };
+        let deck = c["files"].as_array().unwrap().iter().find(|f| f["role"] == "deck").unwrap()["file"]
+            .as_str()
+            .unwrap();
+        let cards = c["cards"].to_string();
+        out.push(Case {
+            name: c["name"].as_str().unwrap().to_string(),
+            deck: root.join(c["name"].as_str().unwrap()).join(deck),
+            reference: freqs.iter().map(|v| v.as_f64().unwrap()).collect(),
+            has_continuum: ["CQUAD4", "CTRIA3", "CHEXA", "CPENTA", "CTETRA"].iter().any(|n| cards.contains(n)),
+        });
+    }
+    out
+}
+
+#[test]
+fn validation_corpus_frequencies_match_nastran() {
+    let mut failures = Vec::new();
+    let mut table = String::new();
+    let all = cases();
+    assert!(all.len() >= 14, "{} cases", all.len());
+    for case in &all {
+        let model = bdf::read(&case.deck).unwrap().model;
+        let request = ModesRequest {
+            count: Some(case.reference.len()),
+            ..Default::default()
+        };
+        let modes = match normal_modes(&model, &request, &|_| {}) {
+            Ok(m) => m,
+            Err(e) => {
+                let msg = e.to_string();
+                // Composite shells are documented as unsupported: the refusal must say so.
+                if case.name.starts_with("solid_shell_bar") && msg.contains("PCOMP") {
+                    table.push_str(&format!("{}: refused as expected: {msg}\n", case.name));
+                    continue;
+                }
+                failures.push(format!("{}: {msg}", case.name));
+                continue;
+            }
+        };
+        let tol = if case.has_continuum { 0.02 } else { 0.005 };
+        let first_elastic = case.reference.iter().copied().find(|f| f.abs() > 1e-2).unwrap_or(1.0);
+        for (i, &r) in case.reference.iter().enumerate() {
+            let Some(&f) = modes.frequencies_hz.get(i) else {
+                failures.push(format!("{}: mode {} missing (found {})", case.name, i + 1, modes.frequencies_hz.len()));
+                break;
+            };
+            let ok = if r.abs() <= 1e-2 {
+                f.abs() < 1e-3 * first_elastic
+            } else {
+                ((f - r) / r).abs() <= tol
+            };
+            table.push_str(&format!(
+                "{:<45} mode {:>2}: nastran {:>12.6} boomdyn {:>12.6} ({:+.3} %)\n",
+                case.name,
+                i + 1,
+                r,
+                f,
+                if r.abs() > 1e-2 { 100.0 * (f - r) / r } else { 0.0 }
+            ));
+            if !ok {
+                failures.push(format!("{} mode {}: {f} Hz vs Nastran {r} Hz", case.name, i + 1));
+            }
+        }
+    }
+    println!("{table}");
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
