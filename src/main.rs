@@ -3,7 +3,7 @@
 use anyhow::{Context, Result};
 use boomdyn::io::bdf;
 use clap::{Parser, Subcommand};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
@@ -24,6 +24,22 @@ enum Command {
         /// The deck (.bdf, .dat, .fem, …).
         deck: PathBuf,
     },
+    /// Normal modes (SOL 103) of a deck: the deck's EIGRL/EIGR unless --count is given.
+    Modes {
+        deck: PathBuf,
+        /// Number of modes (overrides the EIGRL/EIGR ND).
+        #[arg(long)]
+        count: Option<usize>,
+        /// Print the result as JSON instead of a table.
+        #[arg(long)]
+        json: bool,
+        /// Write the mode shapes for ParaView (.vtu).
+        #[arg(long)]
+        vtk: Option<PathBuf>,
+        /// Write the frequency table as CSV.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+    },
 }
 
 fn check(deck: &std::path::Path) -> Result<()> {
@@ -41,10 +57,146 @@ fn check(deck: &std::path::Path) -> Result<()> {
     Ok(())
 }
 
+fn modes(
+    deck: &Path,
+    count: Option<usize>,
+    json: bool,
+    vtk: Option<&Path>,
+    csv: Option<&Path>,
+) -> Result<()> {
+    use boomdyn::solve::normal_modes::{normal_modes, ModesRequest};
+    let read = bdf::read(deck).with_context(|| format!("cannot read {}", deck.display()))?;
+    for w in &read.warnings {
+        eprintln!("warning: {w}");
+    }
+    let bar = indicatif::ProgressBar::new_spinner();
+    let progress = |p: boomdyn::solve::ModalProgress| {
+        bar.set_message(format!(
+            "{:?}: step {}, {}/{} modes converged",
+            p.phase, p.iteration, p.converged, p.wanted
+        ));
+        bar.tick();
+    };
+    let request = ModesRequest {
+        count,
+        ..Default::default()
+    };
+    let m = normal_modes(&read.model, &request, &progress)
+        .with_context(|| format!("normal modes of {}", deck.display()))?;
+    bar.finish_and_clear();
+    for w in &m.dofs.report.warnings {
+        eprintln!("warning: {w}");
+    }
+    if !m.dofs.report.auto_spc.is_empty() {
+        eprintln!(
+            "AUTOSPC fixed {} components without stiffness{}",
+            m.dofs.report.auto_spc.len(),
+            if m.dropped_mass > 0.0 {
+                format!(" (dropping translational mass {:.6e})", m.dropped_mass)
+            } else {
+                String::new()
+            }
+        );
+    }
+    if json {
+        let modes: Vec<serde_json::Value> = (0..m.eigenvalues.len())
+            .map(|i| {
+                serde_json::json!({
+                    "mode": i + 1,
+                    "frequency_hz": m.frequencies_hz[i],
+                    "eigenvalue": m.eigenvalues[i],
+                    "generalized_mass": m.generalized_mass[i],
+                })
+            })
+            .collect();
+        let out = serde_json::json!({
+            "dof": m.n_dof,
+            "modes": modes,
+            "sturm": {"expected": m.solution.sturm.expected, "found": m.solution.sturm.found},
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!("{}: {} free degrees of freedom", deck.display(), m.n_dof);
+        println!(
+            " mode    frequency (Hz)      eigenvalue   gen. mass   eff. mass Tx      Ty      Tz"
+        );
+        let total: [f64; 3] = std::array::from_fn(|d| {
+            m.effective_mass
+                .iter()
+                .map(|e| e[d])
+                .sum::<f64>()
+                .max(f64::MIN_POSITIVE)
+        });
+        for i in 0..m.eigenvalues.len() {
+            let e = m.effective_mass[i];
+            println!(
+                "{:>5} {:>17.6} {:>15.6e} {:>11.4e}   {:>10.3e} {:>7.3e} {:>7.3e}",
+                i + 1,
+                m.frequencies_hz[i],
+                m.eigenvalues[i],
+                m.generalized_mass[i],
+                e[0],
+                e[1],
+                e[2]
+            );
+        }
+        let _ = total;
+        let st = &m.solution.stats;
+        println!(
+            "Sturm check at {:.6e}: {} expected, {} found; factor entries {}, {} operator applications, {:.2} s",
+            m.solution.sturm.shift, m.solution.sturm.expected, m.solution.sturm.found, st.factor_nnz, st.operator_applications, st.seconds.total
+        );
+    }
+    if let Some(path) = csv {
+        let mut w = csv::Writer::from_writer(Vec::new());
+        w.write_record([
+            "mode",
+            "frequency_hz",
+            "eigenvalue",
+            "generalized_mass",
+            "eff_mass_tx",
+            "eff_mass_ty",
+            "eff_mass_tz",
+            "eff_mass_rx",
+            "eff_mass_ry",
+            "eff_mass_rz",
+        ])?;
+        for i in 0..m.eigenvalues.len() {
+            let mut row = vec![
+                (i + 1).to_string(),
+                m.frequencies_hz[i].to_string(),
+                m.eigenvalues[i].to_string(),
+                m.generalized_mass[i].to_string(),
+            ];
+            row.extend(m.effective_mass[i].iter().map(|v| v.to_string()));
+            w.write_record(&row)?;
+        }
+        boomdyn::io::atomic_write(path, &w.into_inner()?)?;
+    }
+    if let Some(path) = vtk {
+        let fields: Vec<boomdyn::io::vtk::PointField> = (0..m.eigenvalues.len())
+            .map(|i| boomdyn::io::vtk::PointField {
+                name: format!("mode_{:03}_{:.4}Hz", i + 1, m.frequencies_hz[i]),
+                components: 3,
+                values: m.shape(i).iter().flat_map(|d| [d[0], d[1], d[2]]).collect(),
+            })
+            .collect();
+        boomdyn::io::vtk::write_vtu(&read.model, &fields, path)?;
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Check { deck } => check(deck),
+        Command::Modes {
+            deck,
+            count,
+            json,
+            vtk,
+            csv,
+        } => modes(deck, *count, *json, vtk.as_deref(), csv.as_deref()),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,7 +2,7 @@
 //! eigen-solution, and the results mapped back to grids.
 
 use super::{solve_modes, ModalError, ModalOptions, ModalProgress, ModalSolution};
-use crate::fe::assembly::{assemble, AssemblyOptions, Assembled};
+use crate::fe::assembly::{assemble, Assembled, AssemblyOptions};
 use crate::fe::dofs::{AssemblyError, DofMap};
 use crate::model::Model;
 use std::f64::consts::PI;
@@ -59,7 +59,9 @@ impl Modes {
 }
 
 /// The eigenvalue method the deck selects (METHOD = n, or the only EIGRL/EIGR).
-fn deck_selection(model: &Model) -> Result<(Option<usize>, (Option<f64>, Option<f64>)), ModesError> {
+fn deck_selection(
+    model: &Model,
+) -> Result<(Option<usize>, (Option<f64>, Option<f64>)), ModesError> {
     let from_eigrl = |e: &crate::model::Eigrl| (e.nd.map(|n| n as usize), (e.v1, e.v2));
     let from_eigr = |e: &crate::model::Eigr| (e.nd.map(|n| n as usize), (e.f1, e.f2));
     match model.method_selection() {
@@ -102,8 +104,16 @@ fn rigid_body_vectors(model: &Model, dofs: &DofMap) -> Vec<[f64; 6]> {
             } else {
                 nalgebra::Vector3::<f64>::ith(j - 3, 1.0).cross(&x)
             };
-            let motion_r = if j < 3 { nalgebra::Vector3::zeros() } else { nalgebra::Vector3::ith(j - 3, 1.0) };
-            *v = if slot < 3 { dir.dot(&motion_t) } else { dir.dot(&motion_r) };
+            let motion_r = if j < 3 {
+                nalgebra::Vector3::zeros()
+            } else {
+                nalgebra::Vector3::ith(j - 3, 1.0)
+            };
+            *v = if slot < 3 {
+                dir.dot(&motion_t)
+            } else {
+                dir.dot(&motion_r)
+            };
         }
     }
     out
@@ -117,7 +127,10 @@ pub fn normal_modes(
 ) -> Result<Modes, ModesError> {
     let (deck_count, deck_range) = deck_selection(model)?;
     let count = request.count.or(deck_count);
-    let range_hz = (request.range_hz.0.or(deck_range.0), request.range_hz.1.or(deck_range.1));
+    let range_hz = (
+        request.range_hz.0.or(deck_range.0),
+        request.range_hz.1.or(deck_range.1),
+    );
     if count.is_none() && range_hz.1.is_none() {
         return Err(ModesError::NoSelection);
     }
@@ -131,7 +144,10 @@ pub fn normal_modes(
     } = assemble(model, &request.assembly)?;
     let opts = ModalOptions {
         count,
-        range: (to_lambda(range_hz.0.filter(|&f| f > 0.0)), to_lambda(range_hz.1)),
+        range: (
+            to_lambda(range_hz.0.filter(|&f| f > 0.0)),
+            to_lambda(range_hz.1),
+        ),
         ..Default::default()
     };
     let solution = solve_modes(&k, &m, &opts, progress).map_err(|e| match e {

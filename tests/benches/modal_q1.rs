@@ -5,8 +5,8 @@
 #[allow(dead_code)]
 mod common;
 
-use common::*;
 use boomdyn::solve::{solve_modes, ModalOptions, ModalProgress};
+use common::*;
 use std::time::Instant;
 
 fn main() {
