@@ -1,7 +1,9 @@
 //! boomdyn: vibration analysis of truck-mounted concrete pump booms.
 //!
 //! Layers, bottom up: [`model`] (pure data), [`io`] (bulk data, VTK), `fe` (element matrices and
-//! assembly), `solve` (modal and response solvers), [`script`] (the Rhai engine).
+//! assembly), `solve` (modal and response solvers), [`script`] (the Rhai engine), [`repl`] (the interactive session).
 
 pub mod io;
 pub mod model;
+pub mod repl;
+pub mod script;

@@ -2,6 +2,7 @@
 
 use anyhow::{Context, Result};
 use boomdyn::io::bdf;
+use boomdyn::script::run;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -24,6 +25,17 @@ enum Command {
         /// The deck (.bdf, .dat, .fem, …).
         deck: PathBuf,
     },
+    /// Run a Rhai script.
+    Run {
+        /// The script (.rhai).
+        script: PathBuf,
+        /// Define a constant in the script's scope: an integer or float when the value parses as
+        /// one, otherwise a string. Repeatable.
+        #[arg(long = "set", value_name = "NAME=VALUE", value_parser = run::parse_set)]
+        set: Vec<(String, run::Constant)>,
+    },
+    /// Interactive session (reads stdin line by line when it is not a terminal).
+    Repl,
 }
 
 fn check(deck: &std::path::Path) -> Result<()> {
@@ -40,6 +52,15 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Check { deck } => check(deck),
+        Command::Run { script, set } => {
+            // Printed as rendered: it starts with `script.rhai:LINE:COL:`, as compilers do.
+            if let Err(e) = run::run_file(script, set.clone()) {
+                eprintln!("{e}");
+                return ExitCode::FAILURE;
+            }
+            Ok(())
+        }
+        Command::Repl => boomdyn::repl::run(),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
