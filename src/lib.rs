@@ -4,8 +4,9 @@
 //! assembly), `solve` (modal and response solvers), [`script`] (the Rhai engine), [`repl`] (the interactive session).
 
 pub mod fe;
+pub mod generate;
 pub mod io;
 pub mod model;
-pub mod solve;
 pub mod repl;
 pub mod script;
+pub mod solve;

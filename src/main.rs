@@ -41,6 +41,13 @@ enum Command {
         #[arg(long)]
         csv: Option<PathBuf>,
     },
+    /// Build a model from a generator spec (TOML) and write it as bulk data.
+    Generate {
+        spec: PathBuf,
+        /// The deck to write (free field).
+        #[arg(short = 'o', long = "output")]
+        output: PathBuf,
+    },
     /// Run a Rhai script.
     Run {
         /// The script (.rhai).
@@ -198,6 +205,22 @@ fn modes(
     Ok(())
 }
 
+fn generate(spec: &Path, output: &Path) -> Result<()> {
+    if output.exists() && std::fs::canonicalize(output).ok() == std::fs::canonicalize(spec).ok() {
+        anyhow::bail!("refusing to overwrite the spec {}", spec.display());
+    }
+    let model = boomdyn::generate::generate_from_file(spec)?;
+    bdf::write(&model, output, bdf::Format::Free)
+        .with_context(|| format!("cannot write {}", output.display()))?;
+    println!(
+        "{}: {} grids, {} elements",
+        output.display(),
+        model.nodes.len(),
+        model.elements.len()
+    );
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
@@ -218,6 +241,7 @@ fn main() -> ExitCode {
             Ok(())
         }
         Command::Repl => boomdyn::repl::run(),
+        Command::Generate { spec, output } => generate(spec, output),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
