@@ -17,7 +17,8 @@ struct Case {
 fn cases() -> Vec<Case> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/validation/nastran");
     let manifest: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(root.join("manifest.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(root.join("manifest.json")).unwrap())
+            .unwrap();
     let mut out = Vec::new();
     for c in manifest["cases"].as_array().unwrap() {
         let reference = &c["reference"];
@@ -29,7 +30,12 @@ fn cases() -> Vec<Case> {
         let Some(freqs) = freqs.and_then(|f| f.as_array()) else {
             continue;
         };
-        let deck = c["files"].as_array().unwrap().iter().find(|f| f["role"] == "deck").unwrap()["file"]
+        let deck = c["files"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|f| f["role"] == "deck")
+            .unwrap()["file"]
             .as_str()
             .unwrap();
         let cards = c["cards"].to_string();
@@ -37,7 +43,9 @@ fn cases() -> Vec<Case> {
             name: c["name"].as_str().unwrap().to_string(),
             deck: root.join(c["name"].as_str().unwrap()).join(deck),
             reference: freqs.iter().map(|v| v.as_f64().unwrap()).collect(),
-            has_continuum: ["CQUAD4", "CTRIA3", "CHEXA", "CPENTA", "CTETRA"].iter().any(|n| cards.contains(n)),
+            has_continuum: ["CQUAD4", "CTRIA3", "CHEXA", "CPENTA", "CTETRA"]
+                .iter()
+                .any(|n| cards.contains(n)),
         });
     }
     out
@@ -69,10 +77,20 @@ fn validation_corpus_frequencies_match_nastran() {
             }
         };
         let tol = if case.has_continuum { 0.02 } else { 0.005 };
-        let first_elastic = case.reference.iter().copied().find(|f| f.abs() > 1e-2).unwrap_or(1.0);
+        let first_elastic = case
+            .reference
+            .iter()
+            .copied()
+            .find(|f| f.abs() > 1e-2)
+            .unwrap_or(1.0);
         for (i, &r) in case.reference.iter().enumerate() {
             let Some(&f) = modes.frequencies_hz.get(i) else {
-                failures.push(format!("{}: mode {} missing (found {})", case.name, i + 1, modes.frequencies_hz.len()));
+                failures.push(format!(
+                    "{}: mode {} missing (found {})",
+                    case.name,
+                    i + 1,
+                    modes.frequencies_hz.len()
+                ));
                 break;
             };
             let ok = if r.abs() <= 1e-2 {
@@ -86,10 +104,18 @@ fn validation_corpus_frequencies_match_nastran() {
                 i + 1,
                 r,
                 f,
-                if r.abs() > 1e-2 { 100.0 * (f - r) / r } else { 0.0 }
+                if r.abs() > 1e-2 {
+                    100.0 * (f - r) / r
+                } else {
+                    0.0
+                }
             ));
             if !ok {
-                failures.push(format!("{} mode {}: {f} Hz vs Nastran {r} Hz", case.name, i + 1));
+                failures.push(format!(
+                    "{} mode {}: {f} Hz vs Nastran {r} Hz",
+                    case.name,
+                    i + 1
+                ));
             }
         }
     }

@@ -2,11 +2,11 @@
 
 mod common;
 
-use common::*;
-use faer::Mat;
 use boomdyn::solve::{
     solve_modes, solve_modes_with, ModalError, ModalOptions, OrderingChoice, SymbolicPencil,
 };
+use common::*;
+use faer::Mat;
 
 fn report(name: &str, s: &boomdyn::solve::ModalSolution, err: f64) {
     let rmax = s.residuals.iter().cloned().fold(0.0, f64::max);

@@ -29,7 +29,16 @@
 //!   stiffness and mass (`bars.f` forms the same D matrix for K, the coupled mass and
 //!   the lumped mass).
 //! * Lumped mass (Nastran default, COUPMASS off): half of (ρA + NSM)·L as translational
-//!   mass at each beam end, no rotary or torsional inertia (`bars.f` label 800).
+//!   mass at each beam end, no rotary or torsional inertia (`bars.f` label 800). CBEAM's
+//!   lumped mass carries in addition half of the torsional (polar) inertia ρ(I1 + I2)·L at
+//!   each end, about the element axis ([`LineCard::Beam`]). This is taken from Nastran's own
+//!   output, not from a manual: in the corpus case `beam_modes_cbar_cbeam_conm2` (Simcenter
+//!   2019.2; 9 CBAR + 1 CBEAM, tip CONM2), the torsion mode (3554.923 Hz) and its generalized
+//!   mass under NORM=MAX (0.003668) match the two-inertia system 'tip CONM2 + CBEAM ends'
+//!   (3554.8 Hz, 0.00365). They do not match CBEAM ends without inertia (4226.5 Hz), nor
+//!   CBAR ends that also carry it (about 2.6 kHz). A solid ROD has J = I1 + I2, so this case
+//!   cannot tell the two apart; the polar moment I1 + I2 is the physical rotary inertia of
+//!   the section, and Nastran's NSI (nonstructural inertia) is not read.
 //! * Coupled mass (PARAM,COUPMASS,1): `bars.f` label 600 —
 //!   (ρA + NSM)L/420 × [axial 175/35, cubic Hermite bending 156/54/22L/13L/4L²/3L²],
 //!   no torsional inertia and no rotary inertia, shear deformation not included in the
@@ -38,9 +47,9 @@
 //!   bending block is the consistent mass of Przemieniecki ch. 11 / Cook et al.,
 //!   *Concepts and Applications of Finite Element Analysis*, ch. 11.
 //!
-//! The element works for CBEAM data with a constant section too, but Nastran's CBEAM
-//! coupled mass differs from CBAR's (linear axial mass, polar torsional inertia), which
-//! this module does not model.
+//! The element works for CBEAM data with a constant section too. Nastran's CBEAM coupled mass
+//! differs from CBAR's (linear axial mass, polar torsional inertia); that difference is not
+//! modelled, and a CBEAM gets the CBAR coupled mass above.
 
 use super::{ElementError, ElementMatrices, Isotropic, MassKind, Vec3};
 use nalgebra::{DMatrix, Matrix3, SMatrix};
@@ -69,9 +78,20 @@ pub struct BeamSection {
     pub nsm: f64,
 }
 
+/// The Nastran card the element comes from; only the lumped mass depends on it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LineCard {
+    /// CBAR: no rotary or torsional inertia in the lumped mass.
+    Bar,
+    /// CBEAM: the lumped mass carries the torsional inertia ρ(I1 + I2)·L/2 at each end.
+    Beam,
+}
+
 /// Placement of a CBAR/CBEAM, everything in the global (basic) frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BeamGeometry {
+    /// CBAR or CBEAM.
+    pub card: LineCard,
     /// Position of grid A.
     pub a: Vec3,
     /// Position of grid B.
@@ -151,7 +171,7 @@ pub fn beam_matrices(
 
     let mut k = local_stiffness(section, mat, len);
     let mut m = match mass {
-        MassKind::Lumped => local_lumped_mass(section, mat, len),
+        MassKind::Lumped => local_lumped_mass(section, mat, len, geom.card),
         MassKind::Coupled => local_coupled_mass(section, mat, len),
     };
     let released: Vec<usize> = (0..6)
@@ -269,11 +289,16 @@ fn local_stiffness(s: &BeamSection, mat: &Isotropic, l: f64) -> Mat12 {
     k
 }
 
-fn local_lumped_mass(s: &BeamSection, mat: &Isotropic, l: f64) -> Mat12 {
+fn local_lumped_mass(s: &BeamSection, mat: &Isotropic, l: f64, card: LineCard) -> Mat12 {
     let half = 0.5 * (mat.rho * s.area + s.nsm) * l;
     let mut m = Mat12::zeros();
     for i in [0, 1, 2, 6, 7, 8] {
         m[(i, i)] = half;
+    }
+    if card == LineCard::Beam {
+        let half_polar = 0.5 * mat.rho * (s.i1 + s.i2) * l;
+        m[(3, 3)] = half_polar;
+        m[(9, 9)] = half_polar;
     }
     m
 }
@@ -366,8 +391,23 @@ pub(crate) fn symmetric_dmatrix<const N: usize>(a: &SMatrix<f64, N, N>) -> DMatr
 /// * I: thin-walled open section, J = ⅓ Σ bᵢ tᵢ³ over both flanges (full width) and the
 ///   web taken along its centre line, length DIM1 − (DIM5 + DIM6)/2.
 ///
-/// Shear factors are returned as `None` (rigid in shear), I12 = 0 and NSM = 0; the caller
-/// fills NSM from the PBARL entry.
+/// Shear factors K1 = K2 (shear area K·A; QRG PBARL remark: "the cross-sectional properties,
+/// shear flexibility factors, and stress recovery points are computed using the TYPE and
+/// DIMi"):
+/// * ROD: 0.9. Nastran prints it in the equivalent PBAR/PBEAM it derives from a PBARL/PBEAML
+///   ROD (user information message 4379, "THE USER SUPPLIED PBARL BULK DATA ENTRIES ARE
+///   REPLACED BY THE FOLLOWING PBAR ENTRIES": K1 = K2 = 9.0000E-01, Simcenter Nastran 2019.2,
+///   corpus case `beam_modes_cbar_cbeam_conm2`, f06 lines 218-227, for ν = 0.29; it is a
+///   constant, not Cowper's 6(1+ν)/(7+6ν) = 0.886). The CoFE code (Ricciardi, NASTRAN_CoFE,
+///   `@pbeaml/makePBEAM.m`) reports 0.85716 from an MSC run of a PBEAML ROD; that version
+///   difference has not been checked against an MSC f06 here.
+/// * BAR: 5/6, the rectangle's shear coefficient, which CoFE (same file) takes as the value
+///   Nastran uses for PBARL/PBEAML BAR; no f06 of this corpus shows it.
+/// * TUBE, BOX, I: no Nastran value could be established (no f06 echo, no public source
+///   found), so these are returned as `None`, rigid in shear. For stocky members this makes
+///   the bending modes too stiff.
+///
+/// I12 = 0 and NSM = 0; the caller fills NSM from the PBARL entry.
 pub fn pbarl_section(kind: &str, dims: &[f64]) -> Result<BeamSection, ElementError> {
     let kind = kind.trim().to_ascii_uppercase();
     let need = match kind.as_str() {
@@ -395,6 +435,11 @@ pub fn pbarl_section(kind: &str, dims: &[f64]) -> Result<BeamSection, ElementErr
     }
     let bad = |msg: &str| Err(ElementError::BadProperty(format!("PBARL {kind}: {msg}")));
     let pi = std::f64::consts::PI;
+    let shear = match kind.as_str() {
+        "ROD" => Some(0.9),
+        "BAR" => Some(5.0 / 6.0),
+        _ => None,
+    };
     let (area, i1, i2, j) = match kind.as_str() {
         "ROD" => {
             let r = d[0];
@@ -462,8 +507,8 @@ pub fn pbarl_section(kind: &str, dims: &[f64]) -> Result<BeamSection, ElementErr
         i2,
         i12: 0.0,
         j,
-        k1: None,
-        k2: None,
+        k1: shear,
+        k2: shear,
         nsm: 0.0,
     })
 }
@@ -500,6 +545,7 @@ mod tests {
 
     fn geom(a: Vec3, b: Vec3, v: Vec3) -> BeamGeometry {
         BeamGeometry {
+            card: LineCard::Bar,
             a,
             b,
             v,
@@ -614,6 +660,7 @@ mod tests {
 
     fn skewed_geom() -> BeamGeometry {
         BeamGeometry {
+            card: LineCard::Bar,
             a: Vec3::new(0.3, -1.2, 2.0),
             b: Vec3::new(2.1, 0.4, 3.1),
             v: Vec3::new(0.2, 0.1, 1.0),
@@ -892,6 +939,44 @@ mod tests {
         assert_eq!(e.m[(3, 3)], 0.0); // no torsional inertia in the CBAR coupled mass
     }
 
+    #[test]
+    fn cbeam_lumped_mass_carries_torsional_inertia() {
+        let (m, s) = (steel(), section());
+        let g = skewed_geom();
+        let l = (g.b - g.a).norm();
+        let axis = (g.b - g.a) / l;
+        let polar = 0.5 * m.rho * (s.i1 + s.i2) * l;
+        let half = 0.5 * (m.rho * s.area + s.nsm) * l;
+        for (card, rotary) in [(LineCard::Bar, 0.0), (LineCard::Beam, polar)] {
+            let e = beam_matrices(&BeamGeometry { card, ..g }, &s, &m, MassKind::Lumped).unwrap();
+            let mut spin = nalgebra::DVector::zeros(12);
+            spin.rows_mut(9, 3).copy_from(&axis);
+            assert_relative_eq!(
+                (spin.transpose() * &e.m * &spin)[0],
+                rotary,
+                max_relative = 1e-12
+            );
+            // No inertia about the transverse axes, translations unchanged.
+            let mut bend = nalgebra::DVector::zeros(12);
+            bend.rows_mut(9, 3).copy_from(&g.v.cross(&axis).normalize());
+            assert!((bend.transpose() * &e.m * &bend)[0].abs() < 1e-12 * half);
+            let mut t = nalgebra::DVector::zeros(12);
+            t[6] = 1.0;
+            assert_relative_eq!((t.transpose() * &e.m * &t)[0], half, max_relative = 1e-12);
+            if card == LineCard::Beam {
+                // Clamped at A, free end B twisting: ω² = (GJ/L) / (ρ(I1+I2)L/2).
+                let kt = (spin.transpose() * &e.k * &spin)[0];
+                assert_relative_eq!(kt, m.g * s.j / l, max_relative = 1e-12);
+                let w2 = kt / rotary;
+                assert_relative_eq!(
+                    w2,
+                    2.0 * m.g * s.j / (m.rho * (s.i1 + s.i2) * l * l),
+                    max_relative = 1e-12
+                );
+            }
+        }
+    }
+
     /// Lowest eigenvalue of K x = λ M x; massless dofs condensed out statically first.
     fn lowest_omega2(k: &DMatrix<f64>, m: &DMatrix<f64>) -> f64 {
         let n = k.nrows();
@@ -958,6 +1043,11 @@ mod tests {
         let pi = std::f64::consts::PI;
         let r = pbarl_section("ROD", &[0.05]).unwrap();
         assert_relative_eq!(r.area, pi * 0.0025, max_relative = 1e-14);
+        // Nastran's equivalent PBAR for a ROD prints K1 = K2 = 0.9; BAR takes 5/6.
+        assert_eq!((r.k1, r.k2), (Some(0.9), Some(0.9)));
+        let bar = pbarl_section("BAR", &[0.1, 0.2]).unwrap();
+        assert_eq!((bar.k1, bar.k2), (Some(5.0 / 6.0), Some(5.0 / 6.0)));
+        assert_eq!(pbarl_section("TUBE", &[0.1, 0.08]).unwrap().k1, None);
         assert_relative_eq!(r.i1, pi * 0.05f64.powi(4) / 4.0, max_relative = 1e-14);
         assert_relative_eq!(r.j, pi * 0.05f64.powi(4) / 2.0, max_relative = 1e-14);
 

@@ -1,7 +1,7 @@
 //! From model cards to element matrices: resolves properties, materials, orientation vectors,
 //! offsets and coordinate systems into the inputs of each element routine.
 
-use super::beam::{beam_matrices, line_frame, pbarl_section, BeamGeometry, BeamSection};
+use super::beam::{beam_matrices, line_frame, pbarl_section, BeamGeometry, BeamSection, LineCard};
 use super::dofs::AssemblyError;
 use super::mass::{conm1, conm2, scalar_mass};
 use super::rod::rod_matrices;
@@ -402,17 +402,20 @@ fn line(
             k2: p.k2,
             nsm: p.nsm,
         },
-        Some(PropertyKind::Beam(p)) => BeamSection {
-            area: p.area,
-            i1: p.i1,
-            i2: p.i2,
-            i12: p.i12,
-            j: p.j,
+        Some(PropertyKind::Beam(p)) => {
             // PBEAM: K1 = K2 = 1.0 by default (shear area = A), unlike PBAR.
-            k1: Some(1.0),
-            k2: Some(1.0),
-            nsm: p.nsm,
-        },
+            let (k1, k2) = p.shear_factors();
+            BeamSection {
+                area: p.area,
+                i1: p.i1,
+                i2: p.i2,
+                i12: p.i12,
+                j: p.j,
+                k1: Some(k1),
+                k2: Some(k2),
+                nsm: p.nsm,
+            }
+        }
         Some(PropertyKind::BarLibrary(p) | PropertyKind::BeamLibrary(p)) => {
             let mut s = pbarl_section(&p.section, &p.dims).map_err(|x| err(e, x.to_string()))?;
             s.nsm = p.nsm.unwrap_or(0.0);
@@ -463,6 +466,10 @@ fn line(
         }
     };
     let geom = BeamGeometry {
+        card: match l.shape {
+            LineShape::Bar => LineCard::Bar,
+            LineShape::Beam => LineCard::Beam,
+        },
         a,
         b,
         v,

@@ -115,8 +115,8 @@ mod tests {
         assert!(p.mass.iter().all(|&x| (x - 8.0).abs() < 1e-12));
         // (2·(1,2,3) + 6·(4,−2,1)) / 8
         let expect = [26.0 / 8.0, -8.0 / 8.0, 12.0 / 8.0];
-        for i in 0..3 {
-            assert!((p.cg[i] - expect[i]).abs() < 1e-12, "{:?}", p.cg);
+        for (got, want) in p.cg.iter().zip(expect) {
+            assert!((got - want).abs() < 1e-12, "{:?}", p.cg);
         }
     }
 }

@@ -76,6 +76,32 @@ pub struct Pbeam {
     pub rest: Vec<Value>,
 }
 
+impl Pbeam {
+    /// Shear stiffness factors K1, K2 (shear areas K1·A, K2·A), 1.0 where blank (QRG PBEAM).
+    ///
+    /// They sit on the continuation after the last station. The card's lines after the first
+    /// are, in order (QRG PBEAM): the optional end-A stress points C1(A)..F2(A); per station a
+    /// line starting with SO (YES, YESA or NO) and X/XB, followed by a C1..F2 line only when
+    /// SO = YES; then K1, K2, S1, S2, NSI(A), NSI(B), CW(A), CW(B).
+    pub fn shear_factors(&self) -> (f64, f64) {
+        let lines: Vec<&[Value]> = self.rest.chunks(8).collect();
+        let is_so = |line: &[Value]| matches!(line.first(), Some(Value::Text(_)));
+        let mut i = usize::from(lines.first().is_some_and(|l| !is_so(l)));
+        while let Some(line) = lines.get(i).filter(|l| is_so(l)) {
+            let yes = matches!(&line[0], Value::Text(t) if t.eq_ignore_ascii_case("YES"));
+            i += if yes { 2 } else { 1 };
+        }
+        let field = |j: usize| {
+            lines
+                .get(i)
+                .and_then(|l| l.get(j))
+                .and_then(Value::as_f64)
+                .unwrap_or(1.0)
+        };
+        (field(0), field(1))
+    }
+}
+
 /// PBUSH: stiffness K, damping B, structural damping GE per component; RCV recovery.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Pbush {
@@ -158,5 +184,47 @@ impl Property {
                 vec![]
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn pbeam(rest: Vec<Value>) -> Pbeam {
+        Pbeam {
+            rest,
+            ..Default::default()
+        }
+    }
+
+    fn line(first: Value, second: Value) -> Vec<Value> {
+        let mut l = vec![first, second];
+        l.resize(8, Value::Blank);
+        l
+    }
+
+    #[test]
+    fn pbeam_shear_factors_after_the_stations() {
+        let r = Value::Real;
+        let t = |s: &str| Value::Text(s.into());
+        // No continuation: defaults.
+        assert_eq!(pbeam(vec![]).shear_factors(), (1.0, 1.0));
+        // End-A stress line, YESA end B (one line), K1/K2: the bar_beam_bush_plate_random PBEAM.
+        let mut rest = line(r(-0.2), r(-0.05));
+        rest.extend(line(t("YESA"), r(1.0)));
+        rest.extend(line(r(0.8498575), r(0.85231)));
+        assert_eq!(pbeam(rest).shear_factors(), (0.8498575, 0.85231));
+        // YES station followed by its stress line; K2 blank -> 1.0.
+        let mut rest = line(r(0.1), r(0.1));
+        rest.extend(line(t("YES"), r(1.0)));
+        rest.extend(line(r(0.5), r(0.5)));
+        rest.extend(line(r(0.7), Value::Blank));
+        assert_eq!(pbeam(rest).shear_factors(), (0.7, 1.0));
+        // Stations right after the first line, two of them, then K1/K2.
+        let mut rest = line(t("NO"), r(0.5));
+        rest.extend(line(t("YESA"), r(1.0)));
+        rest.extend(line(r(0.0), r(0.6)));
+        assert_eq!(pbeam(rest).shear_factors(), (0.0, 0.6));
     }
 }

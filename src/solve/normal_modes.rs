@@ -2,7 +2,7 @@
 //! eigen-solution, and the results mapped back to grids.
 
 use super::{solve_modes, ModalError, ModalOptions, ModalProgress, ModalSolution};
-use crate::fe::assembly::{assemble, AssemblyOptions, Assembled};
+use crate::fe::assembly::{assemble, Assembled, AssemblyOptions};
 use crate::fe::dofs::{AssemblyError, DofMap};
 use crate::model::Model;
 use std::f64::consts::PI;
@@ -58,10 +58,33 @@ impl Modes {
     }
 }
 
+/// EIGR with one of the tridiagonal methods (GIV, MGIV, HOU, MHOU, AGIV, AHOU). These compute
+/// all eigenvalues, and when ND is given (> 0) the lowest ND eigenvectors, F1 and F2 being
+/// ignored (MSC QRG, EIGR: field table "GIV, MGIV, HOU, or MHOU — F1, F2: If ND is not blank,
+/// F1 and F2 are ignored"; remark 10: "All tridiagonal methods compute all eigenvalues, and
+/// the number of eigenvectors specified by the Fi and Nd fields"; remark 13 for AGIV/AHOU).
+fn eigr_is_tridiagonal(e: &crate::model::Eigr) -> bool {
+    e.method.as_deref().is_some_and(|m| {
+        ["GIV", "MGIV", "HOU", "MHOU", "AGIV", "AHOU"]
+            .iter()
+            .any(|t| m.trim().eq_ignore_ascii_case(t))
+    })
+}
+
+/// Mode count and frequency range (Hz) from the deck's EIGRL/EIGR.
+type DeckSelection = (Option<usize>, (Option<f64>, Option<f64>));
+
 /// The eigenvalue method the deck selects (METHOD = n, or the only EIGRL/EIGR).
-fn deck_selection(model: &Model) -> Result<(Option<usize>, (Option<f64>, Option<f64>)), ModesError> {
+fn deck_selection(model: &Model) -> Result<DeckSelection, ModesError> {
     let from_eigrl = |e: &crate::model::Eigrl| (e.nd.map(|n| n as usize), (e.v1, e.v2));
-    let from_eigr = |e: &crate::model::Eigr| (e.nd.map(|n| n as usize), (e.f1, e.f2));
+    let from_eigr = |e: &crate::model::Eigr| {
+        let nd = e.nd.filter(|&n| n > 0).map(|n| n as usize);
+        if nd.is_some() && eigr_is_tridiagonal(e) {
+            (nd, (None, None))
+        } else {
+            (nd, (e.f1, e.f2))
+        }
+    };
     match model.method_selection() {
         Some(id) => {
             if let Some(e) = model.eigrls.get(id) {
@@ -102,8 +125,16 @@ fn rigid_body_vectors(model: &Model, dofs: &DofMap) -> Vec<[f64; 6]> {
             } else {
                 nalgebra::Vector3::<f64>::ith(j - 3, 1.0).cross(&x)
             };
-            let motion_r = if j < 3 { nalgebra::Vector3::zeros() } else { nalgebra::Vector3::ith(j - 3, 1.0) };
-            *v = if slot < 3 { dir.dot(&motion_t) } else { dir.dot(&motion_r) };
+            let motion_r = if j < 3 {
+                nalgebra::Vector3::zeros()
+            } else {
+                nalgebra::Vector3::ith(j - 3, 1.0)
+            };
+            *v = if slot < 3 {
+                dir.dot(&motion_t)
+            } else {
+                dir.dot(&motion_r)
+            };
         }
     }
     out
@@ -117,7 +148,10 @@ pub fn normal_modes(
 ) -> Result<Modes, ModesError> {
     let (deck_count, deck_range) = deck_selection(model)?;
     let count = request.count.or(deck_count);
-    let range_hz = (request.range_hz.0.or(deck_range.0), request.range_hz.1.or(deck_range.1));
+    let range_hz = (
+        request.range_hz.0.or(deck_range.0),
+        request.range_hz.1.or(deck_range.1),
+    );
     if count.is_none() && range_hz.1.is_none() {
         return Err(ModesError::NoSelection);
     }
@@ -131,7 +165,10 @@ pub fn normal_modes(
     } = assemble(model, &request.assembly)?;
     let opts = ModalOptions {
         count,
-        range: (to_lambda(range_hz.0.filter(|&f| f > 0.0)), to_lambda(range_hz.1)),
+        range: (
+            to_lambda(range_hz.0.filter(|&f| f > 0.0)),
+            to_lambda(range_hz.1),
+        ),
         ..Default::default()
     };
     let solution = solve_modes(&k, &m, &opts, progress).map_err(|e| match e {
@@ -188,4 +225,44 @@ pub fn normal_modes(
         dofs,
         dropped_mass,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::bdf::read_text;
+    use std::path::Path;
+
+    fn selection(eigen: &str) -> DeckSelection {
+        let deck = format!("SOL 103\nCEND\nMETHOD = 10\nBEGIN BULK\n{eigen}\nENDDATA\n");
+        let model = read_text(Path::new("eigr.bdf"), &deck).unwrap().model;
+        deck_selection(&model).unwrap()
+    }
+
+    #[test]
+    fn tridiagonal_eigr_takes_nd_and_ignores_the_range() {
+        // PT145's card: GIV, F1 = 0, F2 = 0.1 Hz, ND = 6 -> the lowest 6 modes, any frequency.
+        for m in ["GIV", "MGIV", "HOU", "MHOU", "AGIV", "AHOU"] {
+            let card = format!("EIGR,10,{m},0.,0.1,,6");
+            assert_eq!(selection(&card), (Some(6), (None, None)), "{m}");
+        }
+        // ND blank or 0: eigenvectors in F1..F2.
+        assert_eq!(
+            selection("EIGR,10,GIV,0.,100."),
+            (None, (Some(0.0), Some(100.0)))
+        );
+        assert_eq!(
+            selection("EIGR,10,MHOU,1.,100.,,0"),
+            (None, (Some(1.0), Some(100.0)))
+        );
+        // Other methods keep both.
+        assert_eq!(
+            selection("EIGR,10,SINV,0.,100.,,6"),
+            (Some(6), (Some(0.0), Some(100.0)))
+        );
+        assert_eq!(
+            selection("EIGRL,10,0.,100.,6"),
+            (Some(6), (Some(0.0), Some(100.0)))
+        );
+    }
 }

@@ -2,11 +2,10 @@
 //! 6-fold clusters): `cargo bench --bench modal_q1` (BENCH_N1=46 gives n ≈ 97k).
 
 #[path = "../common/mod.rs"]
-#[allow(dead_code)]
 mod common;
 
-use common::*;
 use boomdyn::solve::{solve_modes, ModalOptions, ModalProgress};
+use common::*;
 use std::time::Instant;
 
 fn main() {

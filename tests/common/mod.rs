@@ -1,9 +1,9 @@
 //! Model problems with closed-form (or structurally known) spectra.
 #![allow(dead_code)]
 
+use boomdyn::solve::{ModalOptions, ModalSolution};
 use faer::sparse::{SparseColMat, Triplet};
 use faer::Mat;
-use boomdyn::solve::{ModalOptions, ModalSolution};
 
 pub type Sp = SparseColMat<usize, f64>;
 
