@@ -1,12 +1,14 @@
 //! Every deck of the Nastran validation corpus reads, and survives read → write → read
 //! unchanged in both output formats.
 
+mod shared_data;
+
 use boomdyn::io::bdf::{self, Format};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// The main deck of each case in ../shared/validation/nastran (from its manifest).
 pub fn validation_decks() -> Vec<PathBuf> {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/validation/nastran");
+    let root = shared_data::validation_dir();
     let manifest: serde_json::Value = serde_json::from_str(
         &std::fs::read_to_string(root.join("manifest.json")).expect("manifest"),
     )

@@ -4,10 +4,15 @@ use std::io::Write;
 use std::path::Path;
 use std::process::{Command, Output, Stdio};
 
-const SDOF_DECK: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../shared/validation/nastran/sdof_crod_conm2/sdof_crod.bdf"
-);
+mod shared_data;
+
+/// The one-degree-of-freedom CROD + CONM2 deck of the validation corpus.
+fn sdof_deck() -> String {
+    shared_data::validation_dir()
+        .join("sdof_crod_conm2/sdof_crod.bdf")
+        .display()
+        .to_string()
+}
 
 fn boomdyn() -> Command {
     Command::new(env!("CARGO_BIN_EXE_boomdyn"))
@@ -55,7 +60,8 @@ fn piped_repl_prints_the_value_of_an_expression() {
 
 #[test]
 fn piped_repl_summary_contains_the_grid_count() {
-    let out = repl(&format!("load_model({SDOF_DECK:?}).summary()\n"));
+    let sdof = sdof_deck();
+    let out = repl(&format!("load_model({sdof:?}).summary()\n"));
     let stdout = text(&out.stdout);
     assert!(
         stdout
@@ -177,8 +183,9 @@ fn run_stops_an_endless_loop_with_the_operation_limit() {
 
 #[test]
 fn run_refuses_to_overwrite_the_input_deck() {
+    let sdof = sdof_deck();
     let dir = tempfile::tempdir().unwrap();
-    std::fs::copy(SDOF_DECK, dir.path().join("deck.bdf")).unwrap();
+    std::fs::copy(&sdof, dir.path().join("deck.bdf")).unwrap();
     let before = std::fs::read(dir.path().join("deck.bdf")).unwrap();
     let out = run_script(
         dir.path(),

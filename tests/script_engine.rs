@@ -7,10 +7,15 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
-const SDOF_DECK: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../shared/validation/nastran/sdof_crod_conm2/sdof_crod.bdf"
-);
+mod shared_data;
+
+/// The one-degree-of-freedom CROD + CONM2 deck of the validation corpus.
+fn sdof_deck() -> String {
+    shared_data::validation_dir()
+        .join("sdof_crod_conm2/sdof_crod.bdf")
+        .display()
+        .to_string()
+}
 
 fn engine() -> Engine {
     new_engine(Arc::new(AtomicBool::new(false)))
@@ -164,10 +169,11 @@ chain.rhai:2:7: Function not found: no_such_method (i64)
 
 #[test]
 fn a_bad_argument_names_the_function_and_what_it_expects() {
+    let sdof = sdof_deck();
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("x.bdf");
     let script = format!(
-        "let m = load_model({SDOF_DECK:?});\nsave_model(m, {:?}, \"tiny\");",
+        "let m = load_model({sdof:?});\nsave_model(m, {:?}, \"tiny\");",
         out.display().to_string()
     );
     let err = engine().run(&script).unwrap_err();
@@ -180,8 +186,9 @@ fn a_bad_argument_names_the_function_and_what_it_expects() {
 }
 
 fn copy_of_the_sdof_deck(dir: &Path) -> PathBuf {
+    let sdof = sdof_deck();
     let deck = dir.join("sdof_crod.bdf");
-    std::fs::copy(SDOF_DECK, &deck).unwrap();
+    std::fs::copy(&sdof, &deck).unwrap();
     deck
 }
 
@@ -226,14 +233,15 @@ fn save_model_writes_a_deck_that_reads_back_equal() {
 
 #[test]
 fn a_model_prints_as_one_line_and_summarises_its_cards() {
+    let sdof = sdof_deck();
     let engine = engine();
-    let script = format!("let m = load_model({SDOF_DECK:?}); `${{m}}`");
+    let script = format!("let m = load_model({sdof:?}); `${{m}}`");
     assert_eq!(
         eval_string(&engine, &script),
         "Model(sdof_crod.bdf: 2 nodes, 1 elements, 1 masses, 0 rigid elements)"
     );
     let summary: Dynamic = engine
-        .eval(&format!("load_model({SDOF_DECK:?}).summary()"))
+        .eval(&format!("load_model({sdof:?}).summary()"))
         .unwrap();
     let summary = summary.to_string();
     assert!(

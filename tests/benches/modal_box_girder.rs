@@ -98,7 +98,13 @@ fn main() {
             .expect("child");
         print!("{}", String::from_utf8_lossy(&out.stdout));
         if !out.status.success() {
-            println!("{name}: failed: {}", String::from_utf8_lossy(&out.stderr).lines().last().unwrap_or(""));
+            println!(
+                "{name}: failed: {}",
+                String::from_utf8_lossy(&out.stderr)
+                    .lines()
+                    .last()
+                    .unwrap_or("")
+            );
         }
     }
 }
