@@ -341,18 +341,19 @@ impl DofMap {
         }
     }
 
-    /// Full displacements of every grid (basic frame: ux uy uz rx ry rz) from reduced values.
-    pub fn grid_displacements(&self, x: &[f64]) -> Vec<[f64; 6]> {
+    /// Displacement of grid point `p` (basic frame: ux uy uz rx ry rz) from reduced values.
+    pub fn grid_displacement(&self, p: usize, x: &[f64]) -> [f64; 6] {
         let mut tmp = Vec::new();
-        (0..self.n_grids)
-            .map(|p| {
-                std::array::from_fn(|k| {
-                    tmp.clear();
-                    self.expand_basic(p, k, &mut tmp);
-                    tmp.iter().map(|&(r, a)| a * x[r]).sum()
-                })
-            })
-            .collect()
+        std::array::from_fn(|k| {
+            tmp.clear();
+            self.expand_basic(p, k, &mut tmp);
+            tmp.iter().map(|&(r, a)| a * x[r]).sum()
+        })
+    }
+
+    /// Displacements of every grid (basic frame) from reduced values.
+    pub fn grid_displacements(&self, x: &[f64]) -> Vec<[f64; 6]> {
+        (0..self.n_grids).map(|p| self.grid_displacement(p, x)).collect()
     }
 
     /// Fixes more free unknowns (AUTOSPC) and renumbers. Returns old → new index.

@@ -35,6 +35,7 @@
 pub mod error;
 mod help;
 mod json;
+pub mod modal;
 pub mod model;
 pub mod run;
 
@@ -56,6 +57,7 @@ pub fn new_engine(cancel: Arc<AtomicBool>) -> Engine {
     let mut registry = Registry::new();
     model::register(&mut registry);
     json::register(&mut registry);
+    modal::register(&mut registry);
     let mut engine = registry.finish();
     apply_limits(&mut engine);
     // Undefined variables fail when the script is compiled, not after an hour of solving.

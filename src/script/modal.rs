@@ -1,0 +1,196 @@
+//! Normal modes in scripts: `run_modal`, and the `Modes` type (frequencies, shapes, MAC, table,
+//! ParaView export).
+
+use super::error::{bad_argument, failed};
+use super::model::ModelHandle;
+use super::Registry;
+use crate::fe::assembly::AssemblyOptions;
+use crate::fe::MassKind;
+use crate::solve::normal_modes::{normal_modes, Modes, ModesRequest};
+use rhai::plugin::*;
+use std::sync::Arc;
+
+/// Modes as scripts hold them (shared, read-only).
+#[derive(Debug, Clone)]
+pub struct ModesHandle(pub Arc<Modes>);
+
+pub(super) fn register(registry: &mut Registry) {
+    registry.register_type::<ModesHandle>("Modes");
+    registry.add_topic(
+        "modal",
+        "normal modes: solve, frequencies, shapes, MAC, ParaView export",
+        exported_module!(api),
+    );
+}
+
+fn number(opts: &rhai::Map, key: &str, function: &str) -> Result<Option<f64>, Box<EvalAltResult>> {
+    match opts.get(key) {
+        None => Ok(None),
+        Some(v) => v
+            .as_float()
+            .ok()
+            .or_else(|| v.as_int().ok().map(|i| i as f64))
+            .map(Some)
+            .ok_or_else(|| bad_argument(function, key, "a number", v.type_name())),
+    }
+}
+
+/// Mode number (1-based, as in Nastran tables) → index.
+fn mode_index(modes: &Modes, mode: rhai::INT, function: &str) -> Result<usize, Box<EvalAltResult>> {
+    let n = modes.eigenvalues.len();
+    if mode < 1 || mode as usize > n {
+        return Err(bad_argument(function, "mode", &format!("a mode number from 1 to {n}"), mode));
+    }
+    Ok(mode as usize - 1)
+}
+
+#[export_module]
+mod api {
+    use super::*;
+
+    /// Solves the normal modes of the model in its current state (SOL 103).
+    ///
+    /// Options: `count` (number of modes; default: the deck's EIGRL/EIGR ND), `from_hz`, `to_hz`
+    /// (frequency range), `spc` (SPC set id; default: the case control's), `mass` ("lumped" or
+    /// "coupled"; default: PARAM,COUPMASS). Shapes are normalised to unit generalised mass.
+    ///
+    /// ```rhai
+    /// let modes = run_modal(m, #{ count: 30 });
+    /// print(modes.frequencies());
+    /// ```
+    #[rhai_fn(return_raw)]
+    pub fn run_modal(m: ModelHandle, opts: rhai::Map) -> Result<ModesHandle, Box<EvalAltResult>> {
+        const F: &str = "run_modal";
+        for key in opts.keys() {
+            if !["count", "from_hz", "to_hz", "spc", "mass"].contains(&key.as_str()) {
+                return Err(bad_argument(F, key, "one of count, from_hz, to_hz, spc, mass", "an unknown option"));
+            }
+        }
+        let count = match opts.get("count") {
+            None => None,
+            Some(v) => match v.as_int() {
+                Ok(n) if n > 0 => Some(n as usize),
+                _ => return Err(bad_argument(F, "count", "a positive integer", v)),
+            },
+        };
+        let spc = match opts.get("spc") {
+            None => None,
+            Some(v) => match v.as_int() {
+                Ok(n) if n > 0 => Some(n as u32),
+                _ => return Err(bad_argument(F, "spc", "a positive SPC set id", v)),
+            },
+        };
+        let mass = match opts.get("mass").map(|v| v.clone().into_string()) {
+            None => None,
+            Some(Ok(s)) if s == "lumped" => Some(MassKind::Lumped),
+            Some(Ok(s)) if s == "coupled" => Some(MassKind::Coupled),
+            Some(_) => return Err(bad_argument(F, "mass", "\"lumped\" or \"coupled\"", "another value")),
+        };
+        let request = ModesRequest {
+            count,
+            range_hz: (number(&opts, "from_hz", F)?, number(&opts, "to_hz", F)?),
+            assembly: AssemblyOptions { spc_set: spc, mass },
+        };
+        let loaded = m.read();
+        let modes = normal_modes(&loaded.model, &request, &|_| {}).map_err(|e| failed(F, e))?;
+        Ok(ModesHandle(Arc::new(modes)))
+    }
+
+    /// Natural frequencies in Hz, lowest first.
+    ///
+    /// ```rhai
+    /// let f = modes.frequencies();
+    /// print(f[0]);
+    /// ```
+    #[rhai_fn(pure)]
+    pub fn frequencies(modes: &mut ModesHandle) -> rhai::Array {
+        modes.0.frequencies_hz.iter().map(|&f| Dynamic::from_float(f)).collect()
+    }
+
+    /// Number of modes computed.
+    ///
+    /// ```rhai
+    /// print(modes.count());
+    /// ```
+    #[rhai_fn(pure)]
+    pub fn count(modes: &mut ModesHandle) -> rhai::INT {
+        modes.0.eigenvalues.len() as rhai::INT
+    }
+
+    /// Mode shape (mode NUMBER, 1-based, as in Nastran tables) at a grid id, in the global
+    /// frame: `[ux, uy, uz, rx, ry, rz]` (unit generalised mass).
+    ///
+    /// ```rhai
+    /// let s = modes.shape(1, 40001);
+    /// ```
+    #[rhai_fn(pure, return_raw)]
+    pub fn shape(modes: &mut ModesHandle, mode: rhai::INT, node: rhai::INT) -> Result<rhai::Array, Box<EvalAltResult>> {
+        const F: &str = "shape";
+        let i = mode_index(&modes.0, mode, F)?;
+        let d = u32::try_from(node)
+            .ok()
+            .and_then(|id| modes.0.shape_at(i, id))
+            .ok_or_else(|| bad_argument(F, "node", "the id of a grid of the model", node))?;
+        Ok(d.iter().map(|&v| Dynamic::from_float(v)).collect())
+    }
+
+    /// Modal assurance criterion matrix against another set of modes of the same mesh
+    /// (rows: these modes, columns: the other's), on the grid translations.
+    ///
+    /// ```rhai
+    /// let mac = modes.mac(other_modes);
+    /// print(mac[0][0]);
+    /// ```
+    #[rhai_fn(pure)]
+    pub fn mac(modes: &mut ModesHandle, other: ModesHandle) -> rhai::Array {
+        modes
+            .0
+            .mac(&other.0)
+            .into_iter()
+            .map(|row| Dynamic::from_array(row.into_iter().map(Dynamic::from_float).collect()))
+            .collect()
+    }
+
+    /// The modes as a text table: mode, frequency, eigenvalue, effective mass in X, Y, Z.
+    ///
+    /// ```rhai
+    /// print(modes.table());
+    /// ```
+    #[rhai_fn(pure)]
+    pub fn table(modes: &mut ModesHandle) -> String {
+        let m = &modes.0;
+        let mut s = String::from(" mode  frequency (Hz)      eigenvalue  eff. mass X   eff. mass Y   eff. mass Z\n");
+        for i in 0..m.eigenvalues.len() {
+            let e = m.effective_mass[i];
+            s.push_str(&format!(
+                "{:>5} {:>15.6} {:>15.6e} {:>12.4e} {:>13.4e} {:>13.4e}\n",
+                i + 1,
+                m.frequencies_hz[i],
+                m.eigenvalues[i],
+                e[0],
+                e[1],
+                e[2]
+            ));
+        }
+        s
+    }
+
+    /// Writes the model with every mode shape (translations) as a ParaView .vtu file.
+    ///
+    /// ```rhai
+    /// export_vtk(m, modes, "out/modes.vtu");
+    /// ```
+    #[rhai_fn(return_raw)]
+    pub fn export_vtk(m: ModelHandle, modes: ModesHandle, path: &str) -> Result<(), Box<EvalAltResult>> {
+        let loaded = m.read();
+        let fields: Vec<crate::io::vtk::PointField> = (0..modes.0.eigenvalues.len())
+            .map(|i| crate::io::vtk::PointField {
+                name: format!("mode_{:03}_{:.4}Hz", i + 1, modes.0.frequencies_hz[i]),
+                components: 3,
+                values: modes.0.shape(i).iter().flat_map(|d| [d[0], d[1], d[2]]).collect(),
+            })
+            .collect();
+        crate::io::vtk::write_vtu(&loaded.model, &fields, std::path::Path::new(path))
+            .map_err(|e| failed("export_vtk", format!("{path}: {e}")))
+    }
+}
