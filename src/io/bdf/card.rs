@@ -2,7 +2,7 @@
 //! access to its fields with errors that say where the field is.
 
 use super::error::BdfError;
-use super::number::{parse_int, parse_real};
+use super::number::{int_overflows, parse_int, parse_real, real_overflows};
 use crate::model::{Components, Value};
 use std::path::Path;
 
@@ -55,12 +55,23 @@ impl<'a> Card<'a> {
         name: &'static str,
         message: impl Into<String>,
     ) -> BdfError {
-        let (line, pos) = self
-            .fields
-            .get(i)
-            .map_or((self.fields.last().map_or(self.line, |f| f.line), 0), |f| {
-                (f.line, f.pos)
-            });
+        let mut message = message.into();
+        let (line, field) = match (self.fields.get(i), self.fields.last()) {
+            (Some(f), _) => (f.line, f.pos as usize),
+            // Beyond the card's last line: the field belongs on a continuation line that is not
+            // there. Lines are padded to their full width, so the last field ends its line.
+            (None, Some(last)) => {
+                let width = (last.pos as usize).saturating_sub(1).max(1);
+                let beyond = i - self.fields.len();
+                message.push_str(&format!(
+                    " (the card ends on line {}: continuation line {} with this field is missing)",
+                    last.line,
+                    beyond / width + 1
+                ));
+                (last.line, beyond % width + 2)
+            }
+            (None, None) => (self.line, i + 2),
+        };
         BdfError::Field {
             file: self.file.to_path_buf(),
             line: line as usize,
@@ -70,9 +81,9 @@ impl<'a> Card<'a> {
             } else {
                 self.id_text()
             },
-            field: if pos == 0 { i + 2 } else { pos as usize },
+            field,
             name,
-            message: message.into(),
+            message,
         }
     }
 
@@ -105,9 +116,14 @@ impl<'a> Card<'a> {
         if t.is_empty() {
             return Ok(None);
         }
-        parse_int(t)
-            .map(Some)
-            .ok_or_else(|| self.field_error(i, name, format!("\"{t}\" is not an integer")))
+        parse_int(t).map(Some).ok_or_else(|| {
+            let what = if int_overflows(t) {
+                "is out of range for an integer"
+            } else {
+                "is not an integer"
+            };
+            self.field_error(i, name, format!("\"{t}\" {what}"))
+        })
     }
 
     /// An optional id: a non-negative integer that fits 32 bits (0 allowed).
@@ -139,9 +155,14 @@ impl<'a> Card<'a> {
         if t.is_empty() {
             return Ok(None);
         }
-        parse_real(t)
-            .map(Some)
-            .ok_or_else(|| self.field_error(i, name, format!("\"{t}\" is not a real number")))
+        parse_real(t).map(Some).ok_or_else(|| {
+            let what = if real_overflows(t) {
+                "is out of range for a real number (magnitude above 1.8E+308)"
+            } else {
+                "is not a real number"
+            };
+            self.field_error(i, name, format!("\"{t}\" {what}"))
+        })
     }
 
     pub fn real(&self, i: usize, name: &'static str) -> CardResult<f64> {

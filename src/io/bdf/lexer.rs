@@ -29,18 +29,23 @@ pub fn load_text(path: &Path) -> Result<String, BdfError> {
         file: path.to_path_buf(),
         message: e.to_string(),
     })?;
-    if let Some(pos) = bytes.iter().position(|&b| b == 0) {
-        let line = bytes[..pos].iter().filter(|&&b| b == b'\n').count() + 1;
-        return Err(BdfError::Line {
-            file: path.to_path_buf(),
-            line,
-            message: "binary data (NUL byte): this is not a bulk data text file".into(),
-        });
-    }
+    reject_binary(path, &bytes)?;
     Ok(match String::from_utf8(bytes) {
         Ok(s) => s,
         Err(e) => e.into_bytes().iter().map(|&b| b as char).collect(),
     })
+}
+
+/// Refuses data with a NUL byte: that is a binary file, not bulk data text.
+pub fn reject_binary(path: &Path, bytes: &[u8]) -> Result<(), BdfError> {
+    match bytes.iter().position(|&b| b == 0) {
+        None => Ok(()),
+        Some(pos) => Err(BdfError::Line {
+            file: path.to_path_buf(),
+            line: bytes[..pos].iter().filter(|&&b| b == b'\n').count() + 1,
+            message: "binary data (NUL byte): this is not a bulk data text file".into(),
+        }),
+    }
 }
 
 /// The section a main deck starts in: bulk data unless it has a `BEGIN BULK` line.
@@ -248,7 +253,20 @@ impl<'s> Lexer<'s> {
                 target.display()
             )));
         }
-        let text = load_text(&target)?;
+        // A directory, device or pipe is no deck (and reading /dev/zero or a FIFO never ends).
+        if !std::fs::metadata(&canonical).is_ok_and(|m| m.is_file()) {
+            return Err(err(format!(
+                "INCLUDE '{name}': {} is not a regular file",
+                target.display()
+            )));
+        }
+        let text = load_text(&target).map_err(|e| match e {
+            BdfError::Io { message, .. } => err(format!(
+                "INCLUDE '{name}': cannot read {}: {message}",
+                target.display()
+            )),
+            other => other,
+        })?;
         if self.lex_file(&target, &text)? {
             self.sink.warning(format!(
                 "{}: ENDDATA inside an included file ends only that file",
@@ -328,7 +346,9 @@ fn expand_tabs(text: &str) -> (String, Vec<u32>) {
     let mut out = String::with_capacity(text.len() + 64);
     let mut lines = Vec::new();
     for (i, line) in text.split_inclusive('\n').enumerate() {
-        if !line.contains('\t') || line.starts_with('$') || line.contains(',') {
+        // Only the data before a `$` comment decides: a tab or comma in the comment is text.
+        let data = line.split('$').next().unwrap_or("");
+        if !data.contains('\t') || data.contains(',') {
             out.push_str(line);
             continue;
         }

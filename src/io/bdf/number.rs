@@ -14,9 +14,25 @@ pub fn parse_int(s: &str) -> Option<i64> {
     s.parse().ok()
 }
 
+/// True if `s` is a well-formed integer too large for 64 bits.
+pub fn int_overflows(s: &str) -> bool {
+    let digits = s.strip_prefix(['+', '-']).unwrap_or(s);
+    !digits.is_empty() && digits.bytes().all(|c| c.is_ascii_digit()) && parse_int(s).is_none()
+}
+
 /// Parses a real field. Integers are accepted as reals (Nastran would require a decimal point;
 /// accepting them here can never change the value the user meant).
 pub fn parse_real(s: &str) -> Option<f64> {
+    parse_real_unbounded(s).filter(|v| v.is_finite())
+}
+
+/// True if `s` is a well-formed real whose exponent is beyond the range of a double ("1.+999").
+pub fn real_overflows(s: &str) -> bool {
+    parse_real_unbounded(s).is_some_and(f64::is_infinite)
+}
+
+/// [`parse_real`] without the range check: an overflowing exponent gives ±infinity.
+fn parse_real_unbounded(s: &str) -> Option<f64> {
     let b = s.as_bytes();
     if b.is_empty() || b.len() > 64 {
         return None;
@@ -61,8 +77,7 @@ pub fn parse_real(s: &str) -> Option<f64> {
     }
     // A trailing "e" with no exponent digits ("1.E") is not a number.
     let text = std::str::from_utf8(&buf[..n]).ok()?;
-    let v: f64 = text.parse().ok()?;
-    v.is_finite().then_some(v)
+    text.parse().ok()
 }
 
 /// Formats a real in Nastran syntax in at most `width` characters, exactly (shortest
@@ -146,6 +161,19 @@ mod tests {
         ] {
             assert_eq!(parse_real(bad), None, "{bad}");
         }
+    }
+
+    #[test]
+    fn out_of_range_numbers_are_told_apart_from_bad_syntax() {
+        assert!(real_overflows("1.+999"));
+        assert!(real_overflows("-1.E400"));
+        assert!(!real_overflows("1.-999"));
+        assert!(!real_overflows("1.x"));
+        assert!(int_overflows("99999999999999999999"));
+        assert!(int_overflows("-99999999999999999999"));
+        assert!(!int_overflows("12"));
+        assert!(!int_overflows("1.5"));
+        assert!(!int_overflows("-"));
     }
 
     #[test]

@@ -2,16 +2,16 @@
 
 use super::card::{Card, CardResult};
 use super::error::BdfError;
-use super::lexer::{initial_section, load_text, CardSink, Lexer, Section};
+use super::lexer::{initial_section, load_text, reject_binary, CardSink, Lexer, Section};
 use crate::model::element::{
     BushElement, Conm2, LineElement, LineShape, Orientation, Rbe3Weight, ScalarConnection,
     ScalarDof, ShellElement, ShellOrientation, ShellShape, SolidElement, SolidShape,
 };
 use crate::model::property::{Pbar, Pbeam, Pbush, Pshell, Psolid, SectionLibrary};
 use crate::model::{
-    CoordDef, CoordKind, CoordSys, Eigr, Eigrl, Element, ElementKind, ElementTable, Group, HasId,
-    IdMap, LoadCard, Mat1, Model, Node, Param, Property, PropertyKind, RawCard, SpcCard, Table,
-    Value,
+    CoordDef, CoordKind, CoordSys, Eigr, Eigrl, Element, ElementKind, ElementTable, GeometryError,
+    Group, HasId, IdMap, LoadCard, Mat1, Model, Node, Param, Property, PropertyKind, RawCard,
+    SpcCard, Table, Value,
 };
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
@@ -50,7 +50,13 @@ struct Builder {
     /// HyperMesh component that the following elements belong to (index into model.groups).
     component: Option<usize>,
     bulk_cards: usize,
+    /// Ids that THRU ranges may still expand to (SPC1, SPOINT), so that a typo such as
+    /// "1 THRU 4000000000" is refused instead of exhausting memory.
+    thru_budget: u64,
 }
+
+/// How many ids the THRU ranges of one deck may expand to in all.
+const MAX_THRU_IDS: u64 = 10_000_000;
 
 /// Reads a deck (following INCLUDEs) and checks every cross-reference.
 pub fn read(path: &Path) -> Result<Deck, BdfError> {
@@ -59,6 +65,7 @@ pub fn read(path: &Path) -> Result<Deck, BdfError> {
 
 /// Reads a deck given as text; `path` names it in errors and anchors relative INCLUDEs.
 pub fn read_text(path: &Path, text: &str) -> Result<Deck, BdfError> {
+    reject_binary(path, text.as_bytes())?;
     let mut b = Builder {
         model: Model::default(),
         warnings: Vec::new(),
@@ -67,6 +74,7 @@ pub fn read_text(path: &Path, text: &str) -> Result<Deck, BdfError> {
         locs: Locations::default(),
         component: None,
         bulk_cards: 0,
+        thru_budget: MAX_THRU_IDS,
     };
     let section = initial_section(text);
     let mut lexer = Lexer::new(&mut b, section);
@@ -204,8 +212,8 @@ fn scalar_connection(card: &Card, at: usize) -> CardResult<ScalarConnection> {
     ))
 }
 
-/// An id list that may use `THRU` ranges (SPC1, SPOINT).
-fn id_list(card: &Card, from: usize, name: &'static str) -> CardResult<Vec<u32>> {
+/// An id list that may use `THRU` ranges (SPC1, SPOINT); `budget` is what ranges may still add.
+fn id_list(card: &Card, from: usize, name: &'static str, budget: &mut u64) -> CardResult<Vec<u32>> {
     let mut out = Vec::new();
     let mut i = from;
     let n = card.len();
@@ -226,7 +234,19 @@ fn id_list(card: &Card, from: usize, name: &'static str) -> CardResult<Vec<u32>>
                     format!("THRU range {lo} to {hi} is descending"),
                 ));
             }
-            out.extend(lo + 1..=hi);
+            let count = u64::from(hi - lo);
+            if count > *budget {
+                return Err(card.field_error(
+                    i + 1,
+                    name,
+                    format!(
+                        "THRU range {lo} to {hi} is too long (THRU ranges may cover at most \
+                         {MAX_THRU_IDS} ids in one deck)"
+                    ),
+                ));
+            }
+            *budget -= count;
+            out.extend((lo..=hi).skip(1));
             i += 2;
             continue;
         }
@@ -235,6 +255,17 @@ fn id_list(card: &Card, from: usize, name: &'static str) -> CardResult<Vec<u32>>
     }
     Ok(out)
 }
+
+/// Field names of solid element grids (CHEXA has 20, CPENTA 15, CTETRA 10).
+const SOLID_GRIDS: [&str; 20] = [
+    "G1", "G2", "G3", "G4", "G5", "G6", "G7", "G8", "G9", "G10", "G11", "G12", "G13", "G14", "G15",
+    "G16", "G17", "G18", "G19", "G20",
+];
+
+/// Field names of PBARL/PBEAML dimensions (at most 10, DBOX).
+const SECTION_DIMS: [&str; 10] = [
+    "DIM1", "DIM2", "DIM3", "DIM4", "DIM5", "DIM6", "DIM7", "DIM8", "DIM9", "DIM10",
+];
 
 /// Number of dimensions of each PBARL/PBEAML section type (Nastran QRG, PBARL).
 pub fn section_dimension_count(section: &str) -> Option<usize> {
@@ -300,10 +331,11 @@ impl Builder {
         }
     }
 
-    fn duplicate(&self, card: &Card, what: &str, first: Loc) -> BdfError {
+    /// `id` is the duplicated one: not always the card's first field (PELAS, PMASS, CORD1R
+    /// define two or more).
+    fn duplicate(&self, card: &Card, what: &str, id: u32, first: Loc) -> BdfError {
         card.card_error(format!(
-            "duplicate {what} id {} (first defined at {}:{})",
-            card.text_at(0),
+            "duplicate {what} id {id} (first defined at {}:{})",
             self.files[first.file as usize].display(),
             first.line
         ))
@@ -325,7 +357,7 @@ impl Builder {
             Err(_) => {
                 let index = map.index_of(id).expect("present");
                 let first = self.locs.elements[table as usize][index];
-                Err(self.duplicate(card, "element", first))
+                Err(self.duplicate(card, "element", id, first))
             }
         }
     }
@@ -345,7 +377,7 @@ impl Builder {
             Err(_) => {
                 let first =
                     self.locs.properties[self.model.properties.index_of(id).expect("present")];
-                Err(self.duplicate(card, "property", first))
+                Err(self.duplicate(card, "property", id, first))
             }
         }
     }
@@ -375,12 +407,12 @@ impl Builder {
                 let id = node.id;
                 if self.model.nodes.insert(node).is_err() {
                     let first = self.locs.nodes[self.model.nodes.index_of(id).expect("present")];
-                    return Err(self.duplicate(card, "GRID", first));
+                    return Err(self.duplicate(card, "GRID", id, first));
                 }
                 self.locs.nodes.push(loc);
             }
             "SPOINT" => {
-                for id in id_list(card, 0, "ID")? {
+                for id in id_list(card, 0, "ID", &mut self.thru_budget)? {
                     self.model.scalar_points.insert(id);
                 }
             }
@@ -462,13 +494,13 @@ impl Builder {
                 card.at_most(2 + full)?;
                 let eid = card.id(0, "EID")?;
                 let mut nodes = Vec::with_capacity(full);
-                for i in 0..corners {
-                    nodes.push(card.id(2 + i, "G")?);
+                for (i, name) in SOLID_GRIDS.iter().enumerate().take(corners) {
+                    nodes.push(card.id(2 + i, name)?);
                 }
                 let given = card.len().saturating_sub(2);
                 if given > corners {
-                    for i in corners..full {
-                        nodes.push(card.opt_id(2 + i, "G")?.unwrap_or(0));
+                    for (i, name) in SOLID_GRIDS.iter().enumerate().take(full).skip(corners) {
+                        nodes.push(card.opt_id(2 + i, name)?.unwrap_or(0));
                     }
                 }
                 let solid = SolidElement {
@@ -586,7 +618,7 @@ impl Builder {
                     *v = card.real_or(8 + i, names[i], 0.0)?;
                 }
                 let cid = card.opt_int(2, "CID")?.unwrap_or(0);
-                if cid < -1 {
+                if cid < -1 || cid > i64::from(u32::MAX) {
                     return Err(card.field_error(
                         2,
                         "CID",
@@ -677,7 +709,16 @@ impl Builder {
                 let p = Pshell {
                     mid1: card.opt_id(1, "MID1")?,
                     t: card.opt_real(2, "T")?,
-                    mid2: card.opt_int(3, "MID2")?,
+                    mid2: match card.opt_int(3, "MID2")? {
+                        Some(m) if m < -1 || m > i64::from(u32::MAX) => {
+                            return Err(card.field_error(
+                                3,
+                                "MID2",
+                                format!("{m} is not a material id (-1 or 0 to 4294967295)"),
+                            ))
+                        }
+                        m => m,
+                    },
                     bending_ratio: card.opt_real(4, "12I/T**3")?,
                     mid3: card.opt_id(5, "MID3")?,
                     shear_ratio: card.opt_real(6, "TS/T")?,
@@ -739,8 +780,8 @@ impl Builder {
                     )
                 })?;
                 let mut dims = Vec::with_capacity(n);
-                for i in 0..n {
-                    dims.push(card.real(8 + i, "DIM")?);
+                for (i, name) in SECTION_DIMS.iter().enumerate().take(n) {
+                    dims.push(card.real(8 + i, name)?);
                 }
                 let is_bar = card.name == "PBARL";
                 if is_bar {
@@ -845,7 +886,7 @@ impl Builder {
                 if self.model.materials.insert(m).is_err() {
                     let first =
                         self.locs.materials[self.model.materials.index_of(id).expect("present")];
-                    return Err(self.duplicate(card, "material", first));
+                    return Err(self.duplicate(card, "material", id, first));
                 }
                 self.locs.materials.push(loc);
             }
@@ -866,7 +907,7 @@ impl Builder {
                 }
             }
             "SPC1" => {
-                let nodes = id_list(card, 2, "G")?;
+                let nodes = id_list(card, 2, "G", &mut self.thru_budget)?;
                 if nodes.is_empty() {
                     return Err(card.field_error(2, "G1", "SPC1 needs at least one grid"));
                 }
@@ -1028,11 +1069,41 @@ impl Builder {
         Ok(())
     }
 
+    /// A geometry error located at the card it is about (the system, or the grid).
+    fn geometry_error(&self, path: &Path, e: GeometryError) -> BdfError {
+        let m = &self.model;
+        let coord = |id: u32| {
+            let at = m.coords.index_of(id)?;
+            Some((
+                coord_card_name(&m.coords.as_slice()[at]),
+                id,
+                self.locs.coords[at],
+            ))
+        };
+        let located = match &e {
+            GeometryError::MissingReference { id, .. } | GeometryError::Degenerate { id } => {
+                coord(*id)
+            }
+            GeometryError::Cycle { ids } => ids.first().and_then(|&id| coord(id)),
+            GeometryError::NodeMissingCoord { node, .. } => m
+                .nodes
+                .index_of(*node)
+                .map(|at| ("GRID", *node, self.locs.nodes[at])),
+        };
+        match located {
+            Some((card, id, loc)) => self.reference_error(loc, card, id, e.to_string()),
+            None => BdfError::Model {
+                file: path.to_path_buf(),
+                message: e.to_string(),
+            },
+        }
+    }
+
     fn add_coord(&mut self, card: &Card, loc: Loc, c: CoordSys) -> CardResult<()> {
         let id = c.id;
         if self.model.coords.insert(c).is_err() {
             let first = self.locs.coords[self.model.coords.index_of(id).expect("present")];
-            return Err(self.duplicate(card, "coordinate system", first));
+            return Err(self.duplicate(card, "coordinate system", id, first));
         }
         self.locs.coords.push(loc);
         Ok(())
@@ -1176,6 +1247,12 @@ impl Builder {
             }
         }
         let spc_sets = m.spc_set_ids();
+        let spcadd_sets: Vec<u32> = m
+            .spcs
+            .iter()
+            .filter(|s| matches!(s, SpcCard::Add { .. }))
+            .map(SpcCard::sid)
+            .collect();
         for (s, loc) in m.spcs.iter().zip(&self.locs.spcs) {
             let (name, missing) = match s {
                 SpcCard::Spc { node, .. } => (
@@ -1191,9 +1268,18 @@ impl Builder {
                 ),
                 SpcCard::Add { sets, .. } => (
                     "SPCADD",
-                    sets.iter()
-                        .find(|s| !spc_sets.contains(s))
-                        .map(|s| format!("SPC set {s} does not exist")),
+                    sets.iter().find_map(|s| {
+                        if !spc_sets.contains(s) {
+                            Some(format!("SPC set {s} does not exist"))
+                        } else if spcadd_sets.contains(s) {
+                            Some(format!(
+                                "SPC set {s} is an SPCADD: an SPCADD may combine only SPC and \
+                                 SPC1 sets"
+                            ))
+                        } else {
+                            None
+                        }
+                    }),
                 ),
             };
             if let Some(message) = missing {
@@ -1201,10 +1287,9 @@ impl Builder {
             }
         }
         self.warnings.extend(unsupported_properties);
-        self.model.resolve_geometry().map_err(|e| BdfError::Model {
-            file: path.to_path_buf(),
-            message: e.to_string(),
-        })?;
+        if let Err(e) = self.model.resolve_geometry() {
+            return Err(self.geometry_error(path, e));
+        }
         let mut unsupported: BTreeMap<&str, usize> = BTreeMap::new();
         for r in &self.model.unsupported {
             *unsupported.entry(&r.name).or_default() += 1;
@@ -1224,6 +1309,18 @@ impl Builder {
             model: self.model,
             warnings: self.warnings,
         })
+    }
+}
+
+/// The card that defines a coordinate system.
+fn coord_card_name(c: &CoordSys) -> &'static str {
+    match (&c.def, c.kind) {
+        (CoordDef::Points { .. }, CoordKind::Rectangular) => "CORD2R",
+        (CoordDef::Points { .. }, CoordKind::Cylindrical) => "CORD2C",
+        (CoordDef::Points { .. }, CoordKind::Spherical) => "CORD2S",
+        (CoordDef::Grids { .. }, CoordKind::Rectangular) => "CORD1R",
+        (CoordDef::Grids { .. }, CoordKind::Cylindrical) => "CORD1C",
+        (CoordDef::Grids { .. }, CoordKind::Spherical) => "CORD1S",
     }
 }
 
