@@ -353,7 +353,9 @@ impl DofMap {
 
     /// Displacements of every grid (basic frame) from reduced values.
     pub fn grid_displacements(&self, x: &[f64]) -> Vec<[f64; 6]> {
-        (0..self.n_grids).map(|p| self.grid_displacement(p, x)).collect()
+        (0..self.n_grids)
+            .map(|p| self.grid_displacement(p, x))
+            .collect()
     }
 
     /// Fixes more free unknowns (AUTOSPC) and renumbers. Returns old → new index.

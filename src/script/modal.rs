@@ -39,7 +39,12 @@ fn number(opts: &rhai::Map, key: &str, function: &str) -> Result<Option<f64>, Bo
 fn mode_index(modes: &Modes, mode: rhai::INT, function: &str) -> Result<usize, Box<EvalAltResult>> {
     let n = modes.eigenvalues.len();
     if mode < 1 || mode as usize > n {
-        return Err(bad_argument(function, "mode", &format!("a mode number from 1 to {n}"), mode));
+        return Err(bad_argument(
+            function,
+            "mode",
+            &format!("a mode number from 1 to {n}"),
+            mode,
+        ));
     }
     Ok(mode as usize - 1)
 }
@@ -63,7 +68,12 @@ mod api {
         const F: &str = "run_modal";
         for key in opts.keys() {
             if !["count", "from_hz", "to_hz", "spc", "mass"].contains(&key.as_str()) {
-                return Err(bad_argument(F, key, "one of count, from_hz, to_hz, spc, mass", "an unknown option"));
+                return Err(bad_argument(
+                    F,
+                    key,
+                    "one of count, from_hz, to_hz, spc, mass",
+                    "an unknown option",
+                ));
             }
         }
         let count = match opts.get("count") {
@@ -84,7 +94,14 @@ mod api {
             None => None,
             Some(Ok(s)) if s == "lumped" => Some(MassKind::Lumped),
             Some(Ok(s)) if s == "coupled" => Some(MassKind::Coupled),
-            Some(_) => return Err(bad_argument(F, "mass", "\"lumped\" or \"coupled\"", "another value")),
+            Some(_) => {
+                return Err(bad_argument(
+                    F,
+                    "mass",
+                    "\"lumped\" or \"coupled\"",
+                    "another value",
+                ))
+            }
         };
         let request = ModesRequest {
             count,
@@ -104,7 +121,12 @@ mod api {
     /// ```
     #[rhai_fn(pure)]
     pub fn frequencies(modes: &mut ModesHandle) -> rhai::Array {
-        modes.0.frequencies_hz.iter().map(|&f| Dynamic::from_float(f)).collect()
+        modes
+            .0
+            .frequencies_hz
+            .iter()
+            .map(|&f| Dynamic::from_float(f))
+            .collect()
     }
 
     /// Number of modes computed.
@@ -124,7 +146,11 @@ mod api {
     /// let s = modes.shape(1, 40001);
     /// ```
     #[rhai_fn(pure, return_raw)]
-    pub fn shape(modes: &mut ModesHandle, mode: rhai::INT, node: rhai::INT) -> Result<rhai::Array, Box<EvalAltResult>> {
+    pub fn shape(
+        modes: &mut ModesHandle,
+        mode: rhai::INT,
+        node: rhai::INT,
+    ) -> Result<rhai::Array, Box<EvalAltResult>> {
         const F: &str = "shape";
         let i = mode_index(&modes.0, mode, F)?;
         let d = u32::try_from(node)
@@ -159,7 +185,9 @@ mod api {
     #[rhai_fn(pure)]
     pub fn table(modes: &mut ModesHandle) -> String {
         let m = &modes.0;
-        let mut s = String::from(" mode  frequency (Hz)      eigenvalue  eff. mass X   eff. mass Y   eff. mass Z\n");
+        let mut s = String::from(
+            " mode  frequency (Hz)      eigenvalue  eff. mass X   eff. mass Y   eff. mass Z\n",
+        );
         for i in 0..m.eigenvalues.len() {
             let e = m.effective_mass[i];
             s.push_str(&format!(
@@ -181,13 +209,22 @@ mod api {
     /// export_vtk(m, modes, "out/modes.vtu");
     /// ```
     #[rhai_fn(return_raw)]
-    pub fn export_vtk(m: ModelHandle, modes: ModesHandle, path: &str) -> Result<(), Box<EvalAltResult>> {
+    pub fn export_vtk(
+        m: ModelHandle,
+        modes: ModesHandle,
+        path: &str,
+    ) -> Result<(), Box<EvalAltResult>> {
         let loaded = m.read();
         let fields: Vec<crate::io::vtk::PointField> = (0..modes.0.eigenvalues.len())
             .map(|i| crate::io::vtk::PointField {
                 name: format!("mode_{:03}_{:.4}Hz", i + 1, modes.0.frequencies_hz[i]),
                 components: 3,
-                values: modes.0.shape(i).iter().flat_map(|d| [d[0], d[1], d[2]]).collect(),
+                values: modes
+                    .0
+                    .shape(i)
+                    .iter()
+                    .flat_map(|d| [d[0], d[1], d[2]])
+                    .collect(),
             })
             .collect();
         crate::io::vtk::write_vtu(&loaded.model, &fields, std::path::Path::new(path))

@@ -58,7 +58,10 @@ impl Modes {
 
     /// Mode `i` (0-based) at grid `node` in basic, `None` for an unknown grid.
     pub fn shape_at(&self, i: usize, node: u32) -> Option<[f64; 6]> {
-        let p = self.dofs.point_of(node).filter(|&p| p < self.dofs.n_grids)?;
+        let p = self
+            .dofs
+            .point_of(node)
+            .filter(|&p| p < self.dofs.n_grids)?;
         Some(self.dofs.grid_displacement(p, &self.vector(i)))
     }
 
@@ -72,21 +75,42 @@ impl Modes {
         let common: Vec<(usize, usize)> = self.dofs.points[..self.dofs.n_grids]
             .iter()
             .enumerate()
-            .filter_map(|(p, id)| other.dofs.point_of(*id).filter(|&q| q < other.dofs.n_grids).map(|q| (p, q)))
+            .filter_map(|(p, id)| {
+                other
+                    .dofs
+                    .point_of(*id)
+                    .filter(|&q| q < other.dofs.n_grids)
+                    .map(|q| (p, q))
+            })
             .collect();
-        let translations = |m: &Modes, i: usize, pick: &dyn Fn(&(usize, usize)) -> usize| -> Vec<f64> {
-            let v = m.vector(i);
-            common.iter().flat_map(|c| { let d = m.dofs.grid_displacement(pick(c), &v); [d[0], d[1], d[2]] }).collect()
-        };
-        let a: Vec<Vec<f64>> = (0..self.eigenvalues.len()).map(|i| translations(self, i, &|c| c.0)).collect();
-        let b: Vec<Vec<f64>> = (0..other.eigenvalues.len()).map(|j| translations(other, j, &|c| c.1)).collect();
+        let translations =
+            |m: &Modes, i: usize, pick: &dyn Fn(&(usize, usize)) -> usize| -> Vec<f64> {
+                let v = m.vector(i);
+                common
+                    .iter()
+                    .flat_map(|c| {
+                        let d = m.dofs.grid_displacement(pick(c), &v);
+                        [d[0], d[1], d[2]]
+                    })
+                    .collect()
+            };
+        let a: Vec<Vec<f64>> = (0..self.eigenvalues.len())
+            .map(|i| translations(self, i, &|c| c.0))
+            .collect();
+        let b: Vec<Vec<f64>> = (0..other.eigenvalues.len())
+            .map(|j| translations(other, j, &|c| c.1))
+            .collect();
         let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(p, q)| p * q).sum::<f64>();
         a.iter()
             .map(|x| {
                 b.iter()
                     .map(|y| {
                         let d = dot(x, x) * dot(y, y);
-                        if d > 0.0 { dot(x, y).powi(2) / d } else { 0.0 }
+                        if d > 0.0 {
+                            dot(x, y).powi(2) / d
+                        } else {
+                            0.0
+                        }
                     })
                     .collect()
             })
