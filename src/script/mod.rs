@@ -35,6 +35,7 @@
 pub mod error;
 mod help;
 mod json;
+mod kinematics;
 pub mod model;
 pub mod run;
 
@@ -55,6 +56,7 @@ pub const MAX_OPERATIONS: u64 = 50_000_000;
 pub fn new_engine(cancel: Arc<AtomicBool>) -> Engine {
     let mut registry = Registry::new();
     model::register(&mut registry);
+    kinematics::register(&mut registry);
     json::register(&mut registry);
     let mut engine = registry.finish();
     apply_limits(&mut engine);
