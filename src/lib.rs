@@ -1,11 +1,12 @@
 //! boomdyn: vibration analysis of truck-mounted concrete pump booms.
 //!
 //! Layers, bottom up: [`model`] (pure data), [`io`] (bulk data, VTK), `fe` (element matrices and
-//! assembly), `solve` (modal and response solvers), [`script`] (the Rhai engine), [`repl`] (the interactive session).
+//! assembly), `solve` (modal and response solvers), [`excitation`] (pumping loads of the pipe), [`script`] (the Rhai engine), [`repl`] (the interactive session).
 
+pub mod excitation;
 pub mod fe;
 pub mod io;
 pub mod model;
-pub mod solve;
 pub mod repl;
 pub mod script;
+pub mod solve;

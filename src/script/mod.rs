@@ -33,6 +33,7 @@
 //! work on constants (`--set` values, `const m = …`).
 
 pub mod error;
+pub mod excitation;
 mod help;
 mod json;
 pub mod model;
@@ -55,6 +56,7 @@ pub const MAX_OPERATIONS: u64 = 50_000_000;
 pub fn new_engine(cancel: Arc<AtomicBool>) -> Engine {
     let mut registry = Registry::new();
     model::register(&mut registry);
+    excitation::register(&mut registry);
     json::register(&mut registry);
     let mut engine = registry.finish();
     apply_limits(&mut engine);
