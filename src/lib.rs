@@ -3,7 +3,9 @@
 //! Layers, bottom up: [`model`] (pure data), [`io`] (bulk data, VTK), `fe` (element matrices and
 //! assembly), `solve` (modal and response solvers), [`kinematics`] (cylinder linkages),
 //! [`script`] (the Rhai engine), [`repl`] (the interactive session).
+//! assembly), `solve` (modal and response solvers), [`excitation`] (pumping loads of the pipe), [`script`] (the Rhai engine), [`repl`] (the interactive session).
 
+pub mod excitation;
 pub mod fe;
 pub mod generate;
 pub mod io;

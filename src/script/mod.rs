@@ -33,6 +33,7 @@
 //! work on constants (`--set` values, `const m = …`).
 
 pub mod error;
+pub mod excitation;
 mod help;
 mod json;
 mod kinematics;
@@ -58,6 +59,7 @@ pub fn new_engine(cancel: Arc<AtomicBool>) -> Engine {
     let mut registry = Registry::new();
     model::register(&mut registry);
     kinematics::register(&mut registry);
+    excitation::register(&mut registry);
     json::register(&mut registry);
     modal::register(&mut registry);
     let mut engine = registry.finish();
