@@ -108,17 +108,13 @@ pub fn contribution(
             else {
                 return Err(err(e, format!("property {pid} is not a PROD")));
             };
-            let mat = material(model, e, *mid)?;
-            let m = rod_matrices(
-                position(model, nodes[0]),
-                position(model, nodes[1]),
-                *area,
-                j.unwrap_or(0.0),
-                nsm.unwrap_or(0.0),
-                &mat,
-                mass,
-            );
-            elem(nodes.to_vec(), m)
+            let rod = RodData {
+                mid: *mid,
+                area: *area,
+                j: *j,
+                nsm: *nsm,
+            };
+            elem(nodes.to_vec(), rod.matrices(model, e, nodes, mass))
         }
         ElementKind::Conrod {
             nodes,
@@ -128,17 +124,13 @@ pub fn contribution(
             nsm,
             ..
         } => {
-            let mat = material(model, e, *mid)?;
-            let m = rod_matrices(
-                position(model, nodes[0]),
-                position(model, nodes[1]),
-                *area,
-                j.unwrap_or(0.0),
-                nsm.unwrap_or(0.0),
-                &mat,
-                mass,
-            );
-            elem(nodes.to_vec(), m)
+            let rod = RodData {
+                mid: *mid,
+                area: *area,
+                j: *j,
+                nsm: *nsm,
+            };
+            elem(nodes.to_vec(), rod.matrices(model, e, nodes, mass))
         }
         ElementKind::Bush(b) => {
             let Some(PropertyKind::Bush(p)) = prop(b.pid) else {
@@ -260,6 +252,36 @@ pub fn contribution(
             }))
         }
         ElementKind::Rbe2 { .. } | ElementKind::Rbar { .. } | ElementKind::Rbe3 { .. } => Ok(None),
+    }
+}
+
+/// Axial/torsion data a CROD takes from its PROD and a CONROD carries itself.
+struct RodData {
+    mid: u32,
+    area: f64,
+    j: Option<f64>,
+    nsm: Option<f64>,
+}
+
+impl RodData {
+    fn matrices(
+        &self,
+        model: &Model,
+        e: &Element,
+        nodes: &[u32; 2],
+        mass: MassKind,
+    ) -> Result<ElementMatrices, super::ElementError> {
+        let mat = material(model, e, self.mid)
+            .map_err(|x| super::ElementError::BadProperty(x.to_string()))?;
+        rod_matrices(
+            position(model, nodes[0]),
+            position(model, nodes[1]),
+            self.area,
+            self.j.unwrap_or(0.0),
+            self.nsm.unwrap_or(0.0),
+            &mat,
+            mass,
+        )
     }
 }
 

@@ -2,6 +2,10 @@
 //! field and free field. Run with `cargo bench --bench bdf_read`; each read runs in a child
 //! process so that its peak memory (VmHWM) is its own. Results go to docs/performance.md.
 
+#[path = "process.rs"]
+mod process;
+use process::peak_memory_mb;
+
 use std::fmt::Write as _;
 use std::path::Path;
 use std::process::Command;
@@ -37,15 +41,6 @@ fn generate(path: &Path, free: bool) {
     }
     s.push_str("ENDDATA\n");
     std::fs::write(path, s).expect("write deck");
-}
-
-fn peak_memory_mb() -> f64 {
-    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
-    status
-        .lines()
-        .find_map(|l| l.strip_prefix("VmHWM:"))
-        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
-        .map_or(f64::NAN, |kb| kb / 1024.0)
 }
 
 /// CPU seconds (user + system) of this process: less disturbed by other load than wall time.

@@ -6,6 +6,10 @@
 //! default "hex10k,hex100k,shell100k"); each case runs in its own process so that the peak memory
 //! (VmHWM) is its own. Figures go to docs/performance.md.
 
+#[path = "process.rs"]
+mod process;
+use process::peak_memory_mb;
+
 use boomdyn::fe::assembly::{assemble, AssemblyOptions};
 use boomdyn::generate::box_girder::BoxGirder;
 use boomdyn::solve::{solve_modes, ModalOptions};
@@ -22,15 +26,6 @@ const CASES: &[(&str, &str, f64)] = &[
     ("shell1m", "quad4", 0.0107),
     ("shell3m", "quad4", 0.0062),
 ];
-
-fn peak_memory_mb() -> f64 {
-    let status = std::fs::read_to_string("/proc/self/status").unwrap_or_default();
-    status
-        .lines()
-        .find_map(|l| l.strip_prefix("VmHWM:"))
-        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse::<f64>().ok())
-        .map_or(f64::NAN, |kb| kb / 1024.0)
-}
 
 fn run_case(name: &str) {
     let &(_, element, h) = CASES.iter().find(|c| c.0 == name).expect("known case");
