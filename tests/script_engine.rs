@@ -214,6 +214,28 @@ fn save_model_refuses_to_overwrite_the_input_deck() {
 }
 
 #[test]
+fn save_model_refuses_to_overwrite_an_included_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let main = dir.path().join("main.bdf");
+    let inc = dir.path().join("grids.inc");
+    std::fs::write(&main, "BEGIN BULK\nINCLUDE 'grids.inc'\nENDDATA\n").unwrap();
+    std::fs::write(&inc, "GRID,1,,0.,0.,0.\n").unwrap();
+    let script = format!(
+        "let m = load_model({:?});\nsave_model(m, {:?});",
+        main.display().to_string(),
+        inc.display().to_string()
+    );
+    let err = engine().run(&script).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("refusing to overwrite the input deck"),
+        "{err}"
+    );
+    assert!(err.to_string().contains("grids.inc"), "{err}");
+    assert_eq!(std::fs::read_to_string(&inc).unwrap(), "GRID,1,,0.,0.,0.\n");
+}
+
+#[test]
 fn save_model_writes_a_deck_that_reads_back_equal() {
     let dir = tempfile::tempdir().unwrap();
     let deck = copy_of_the_sdof_deck(dir.path());

@@ -20,6 +20,8 @@ pub struct LoadedModel {
     pub model: Model,
     /// The deck it was read from (canonical path), so that `save_model` can refuse to overwrite it.
     pub source: Option<PathBuf>,
+    /// Every file the deck was read from (main deck and INCLUDEs, canonical paths).
+    pub inputs: Vec<PathBuf>,
     /// What the reader noticed; `summary()` repeats them.
     pub warnings: Vec<String>,
 }
@@ -94,6 +96,7 @@ mod api {
         Ok(ModelHandle::new(LoadedModel {
             model: deck.model,
             source: Some(source),
+            inputs: deck.files,
             warnings: deck.warnings,
         }))
     }
@@ -189,17 +192,20 @@ mod api {
 fn save(m: &ModelHandle, path: &str, format: bdf::Format) -> Result<(), Box<EvalAltResult>> {
     let target = Path::new(path);
     let loaded = m.read();
-    if let Some(source) = &loaded.source {
-        if is_same_file(source, target) {
-            return Err(failed(
-                "save_model",
-                format!(
-                    "refusing to overwrite the input deck {} (inputs are never overwritten; \
-                     choose another path)",
-                    source.display()
-                ),
-            ));
-        }
+    if let Some(input) = loaded
+        .source
+        .iter()
+        .chain(&loaded.inputs)
+        .find(|f| is_same_file(f, target))
+    {
+        return Err(failed(
+            "save_model",
+            format!(
+                "refusing to overwrite the input deck {} (inputs are never overwritten; \
+                 choose another path)",
+                input.display()
+            ),
+        ));
     }
     bdf::write(&loaded.model, target, format)
         .map_err(|e| failed("save_model", format!("cannot write {path}: {e}")))
@@ -214,6 +220,7 @@ mod tests {
         let a = ModelHandle::new(LoadedModel {
             model: Model::default(),
             source: None,
+            inputs: Vec::new(),
             warnings: Vec::new(),
         });
         let b = a.clone();

@@ -87,6 +87,8 @@ pub struct Lexer<'s> {
     pub section: Section,
     /// Lines of the current file whose tabs were expanded (sorted).
     tabbed: Vec<u32>,
+    /// Every file read, in the order first opened (canonical paths).
+    pub visited: Vec<PathBuf>,
 }
 
 impl<'s> Lexer<'s> {
@@ -96,11 +98,15 @@ impl<'s> Lexer<'s> {
             stack: Vec::new(),
             section,
             tabbed: Vec::new(),
+            visited: Vec::new(),
         }
     }
 
     pub fn lex_file(&mut self, path: &Path, text: &str) -> Result<bool, BdfError> {
         let canonical = std::fs::canonicalize(path).unwrap_or_else(|_| path.to_path_buf());
+        if !self.visited.contains(&canonical) {
+            self.visited.push(canonical.clone());
+        }
         self.stack.push(canonical);
         let expanded;
         let (text, tabbed) = if text.contains('\t') {

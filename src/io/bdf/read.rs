@@ -21,6 +21,9 @@ use std::path::{Path, PathBuf};
 pub struct Deck {
     pub model: Model,
     pub warnings: Vec<String>,
+    /// Every file read (canonical paths, the main deck first): the inputs a writer must not
+    /// overwrite.
+    pub files: Vec<PathBuf>,
 }
 
 /// Where a card was read: index into the file list and line.
@@ -82,13 +85,16 @@ pub fn read_text(path: &Path, text: &str) -> Result<Deck, BdfError> {
     let section = initial_section(text);
     let mut lexer = Lexer::new(&mut b, section);
     lexer.lex_file(path, text)?;
+    let files = lexer.visited;
     if b.bulk_cards == 0 {
         return Err(BdfError::Model {
             file: path.to_path_buf(),
             message: "empty deck: no bulk data cards".into(),
         });
     }
-    b.finish(path)
+    let mut deck = b.finish(path)?;
+    deck.files = files;
+    Ok(deck)
 }
 
 impl CardSink for Builder {
@@ -1321,6 +1327,7 @@ impl Builder {
         Ok(Deck {
             model: self.model,
             warnings: self.warnings,
+            files: Vec::new(),
         })
     }
 }
