@@ -41,10 +41,14 @@ struct Reduced {
 }
 
 /// Tₑ for an element: row i (element component) → free unknowns with coefficients.
-fn transformation(
-    dofs: &DofMap,
-    c: &Contribution,
-) -> Result<(Vec<usize>, DMatrix<f64>), AssemblyError> {
+/// Tₑ either as a selection (each element component is one free unknown with coefficient 1,
+/// or fixed) — the common case, applied by indexing — or as a dense matrix.
+enum Transformation {
+    Selection(Vec<Option<usize>>),
+    Dense(DMatrix<f64>),
+}
+
+fn transformation(dofs: &DofMap, c: &Contribution) -> (Vec<usize>, Transformation) {
     let mut rows: Vec<Vec<(usize, f64)>> = Vec::with_capacity(c.matrices.dofs.len());
     for &(local, comp) in &c.matrices.dofs {
         let id = c.nodes[local];
@@ -58,23 +62,60 @@ fn transformation(
         rows.push(terms);
     }
     let mut unknowns: Vec<usize> = rows.iter().flatten().map(|t| t.0).collect();
+    let total = unknowns.len();
     unknowns.sort_unstable();
     unknowns.dedup();
+    let column = |r: usize| unknowns.binary_search(&r).expect("collected");
+    let selection = total == unknowns.len()
+        && rows
+            .iter()
+            .all(|t| t.len() <= 1 && t.iter().all(|e| e.1 == 1.0));
+    if selection {
+        let map = rows
+            .iter()
+            .map(|t| t.first().map(|e| column(e.0)))
+            .collect();
+        return (unknowns, Transformation::Selection(map));
+    }
     let mut t = DMatrix::zeros(rows.len(), unknowns.len());
     for (i, terms) in rows.iter().enumerate() {
         for &(r, a) in terms {
-            let j = unknowns.binary_search(&r).expect("collected");
-            t[(i, j)] += a;
+            t[(i, column(r))] += a;
         }
     }
-    Ok((unknowns, t))
+    (unknowns, Transformation::Dense(t))
+}
+
+/// Tᵀ A T for a selection: entries of A moved to the selected unknowns, fixed ones dropped.
+fn select(a: &DMatrix<f64>, map: &[Option<usize>], n: usize, scale: f64) -> DMatrix<f64> {
+    let mut out = DMatrix::zeros(n, n);
+    for (j, cj) in map.iter().enumerate() {
+        let Some(cj) = *cj else { continue };
+        for (i, ci) in map.iter().enumerate() {
+            if let Some(ci) = *ci {
+                out[(ci, cj)] += scale * a[(i, j)];
+            }
+        }
+    }
+    out
 }
 
 fn reduce(dofs: &DofMap, c: Contribution, wtmass: f64) -> Result<Reduced, AssemblyError> {
-    let (unknowns, t) = transformation(dofs, &c)?;
-    let tt = t.transpose();
-    let k = (!c.mass_only).then(|| &tt * &c.matrices.k * &t);
-    let m = &tt * (&c.matrices.m * wtmass) * &t;
+    let (unknowns, t) = transformation(dofs, &c);
+    let n = unknowns.len();
+    let (k, m) = match t {
+        Transformation::Selection(map) => (
+            (!c.mass_only).then(|| select(&c.matrices.k, &map, n, 1.0)),
+            select(&c.matrices.m, &map, n, wtmass),
+        ),
+        Transformation::Dense(t) => {
+            let tt = t.transpose();
+            (
+                (!c.mass_only).then(|| &tt * &c.matrices.k * &t),
+                &tt * (&c.matrices.m * wtmass) * &t,
+            )
+        }
+    };
     Ok(Reduced { unknowns, k, m })
 }
 
