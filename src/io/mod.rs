@@ -1,6 +1,7 @@
 //! Files in and out: Nastran bulk data, VTK.
 
 pub mod bdf;
+pub mod boom_toml;
 pub mod vtk;
 
 use std::io::Write;
