@@ -9,6 +9,8 @@
 
 pub mod cylinder;
 pub mod linkage;
+pub mod posture;
 
 pub use cylinder::{Cylinder, CylinderError, CylinderStiffness};
 pub use linkage::{Forward, Linkage, LinkageError, LinkageKind, LinkagePoints, Range, RangeEnd};
+pub use posture::{JointInput, Kinematics, Posture, PostureError, PostureState};
