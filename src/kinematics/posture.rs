@@ -178,6 +178,11 @@ fn angle_about(a: Vector3<f64>, b: Vector3<f64>, n: &Unit<Vector3<f64>>) -> f64 
     pa.cross(&pb).dot(n).atan2(pa.dot(&pb))
 }
 
+/// Degrees for messages, without the last-bit noise of the radian round trip.
+fn degrees(rad: f64) -> f64 {
+    (rad.to_degrees() * 1e9).round() / 1e9
+}
+
 fn pt(p: [f64; 2]) -> Vector2<f64> {
     Vector2::new(p[0], p[1])
 }
@@ -516,8 +521,8 @@ impl Kinematics {
                 return Err(PostureError::AngleOutOfRange {
                     joint: j.name.clone(),
                     angle_deg: theta.to_degrees(),
-                    min_deg: j.min.to_degrees(),
-                    max_deg: j.max.to_degrees(),
+                    min_deg: degrees(j.min),
+                    max_deg: degrees(j.max),
                 });
             }
             if let Some(l) = &j.linkage {
@@ -540,8 +545,8 @@ impl Kinematics {
             if !(posture.slew >= s.min - 1e-12 && posture.slew <= s.max + 1e-12) {
                 return Err(PostureError::SlewOutOfRange {
                     angle_deg: posture.slew.to_degrees(),
-                    min_deg: s.min.to_degrees(),
-                    max_deg: s.max.to_degrees(),
+                    min_deg: degrees(s.min),
+                    max_deg: degrees(s.max),
                 });
             }
         }

@@ -1,0 +1,348 @@
+//! Postures of a small three-body boom (issue 4): the mesh moves rigidly per body, pins stay
+//! closed, cylinders follow their linkage, and every posture starts from the reference.
+//!
+//! ```text
+//!   z
+//!   |   12=21 (pin 1, CD 5 along +Y)  22 (H1)     23=31 (pin 2)  32 (H2)     33 (tip)
+//!   |   o=======================o=======================o-----------o-----------o
+//!   |   |  \                       \ boom 1              \ boom 2
+//!   |   |   \ cylinder 901 (13–22)  \ 24                  cylinder 902 (25–32)
+//!   |   | turntable                  25 (D2)
+//!   |   11        13 (D1)
+//!   |   2 (chassis, fixed)
+//!   +------------------------------------------------------------------------- x
+//! ```
+//!
+//! Slew about +Z through the origin; joint 1 hinge at (0, 0, 1), joint 2 at (3, 0, 1); both
+//! booms horizontal in the reference (θ_ref = 0), so the reference is the linkage's θ = 0.
+
+use boomdyn::fe::mass_properties::mass_properties;
+use boomdyn::io::bdf;
+use boomdyn::io::boom_toml::BoomToml;
+use boomdyn::kinematics::{JointInput, Kinematics, Posture, PostureError};
+use boomdyn::model::{ElementKind, Model};
+use nalgebra::Vector3;
+use std::path::Path;
+
+const DECK: &str = "\
+BEGIN BULK
+MAT1,1,2.1e11,,0.3,7850.
+PBAR,1,1,0.01,1e-5,1e-5,2e-5
+PBAR,2,1,0.01,1e-5,1e-5,2e-5
+PBAR,3,1,0.01,1e-5,1e-5,2e-5
+PBAR,4,1,0.01,1e-5,1e-5,2e-5
+PBUSH,91,K,1e8,1e6,1e6
+PBUSH,92,K,1e8,1e6,1e6
+CORD2R,5,,0.,0.,0.,0.,1.,0.
+,1.,0.,0.
+GRID,1,,-2.,0.,0.
+GRID,2,,0.,0.,0.
+GRID,11,,0.,0.,0.5
+GRID,12,,0.,0.,1.,5
+GRID,13,,0.5,0.,0.2
+GRID,21,,0.,0.,1.,5
+GRID,22,,1.5,0.,1.
+GRID,23,,3.,0.,1.,5
+GRID,24,,2.5,0.,0.6
+GRID,25,,2.5,0.,0.3
+GRID,31,,3.,0.,1.,5
+GRID,32,,4.,0.,1.
+GRID,33,,6.,0.,1.
+CBAR,1,1,1,2,0.,0.,1.
+CBAR,11,2,11,12,1.,0.,0.
+CBAR,12,2,11,13,0.,1.,0.
+CBAR,21,3,21,22,0.,0.,1.
+CBAR,22,3,22,23,0.,0.,1.
+CBAR,23,3,22,24,0.,1.,0.
+CBAR,24,3,24,25,1.,0.,0.
+CBAR,31,4,31,32,0.,0.,1.
+CBAR,32,4,32,33,0.3,0.,1.
+CBUSH,901,91,13,22,0.,1.,0.
+CBUSH,902,92,25,32,0.,1.,0.
+RBE2,801,12,12345,21
+RBE2,802,23,12345,31
+CONM2,701,33,0,100.,0.1,0.,0.2
+CONM2,702,22,0,50.
+ENDDATA
+";
+
+const BOOM_TOML: &str = r#"
+[[bodies]]
+name = "chassis"
+properties = [1]
+
+[[bodies]]
+name = "turntable"
+properties = [2]
+
+[[bodies]]
+name = "boom1"
+properties = [3]
+
+[[bodies]]
+name = "boom2"
+element_ranges = [[31, 32]]
+
+[[joints]]
+name = "boom1"
+parent = "turntable"
+child = "boom1"
+hinge = [12, 21]
+linkage = { kind = "direct", E = [0.0, 1.0], D = [0.5, 0.2], H = [1.5, 1.0] }
+cylinder = { element = 901, bore = 0.2, rod = 0.1, retracted_length = 1.0, stroke = 1.5, bulk_modulus = 1.5e9, dead_volume_cap = 1e-3, dead_volume_rod = 1e-3 }
+min_deg = -10.0
+max_deg = 80.0
+
+[[joints]]
+name = "boom2"
+parent = "boom1"
+child = "boom2"
+hinge = [23, 31]
+linkage = { kind = "direct", E = [3.0, 1.0], D = [2.5, 0.3], H = [4.0, 1.0] }
+cylinder = { element = 902, bore = 0.16, rod = 0.08, retracted_length = 1.2, stroke = 0.8, bulk_modulus = 1.5e9, dead_volume_cap = 1e-3, dead_volume_rod = 1e-3 }
+min_deg = -30.0
+max_deg = 50.0
+
+[slew]
+axis = [0.0, 0.0, 1.0]
+centre = [0.0, 0.0, 0.0]
+min_deg = -180.0
+max_deg = 180.0
+
+[points]
+tip = 33
+
+[postures.raised]
+slew = 30.0
+absolute = [45.0, 20.0]
+"#;
+
+fn setup() -> (Model, Kinematics) {
+    let mut model = bdf::read_text(Path::new("three_body.bdf"), DECK)
+        .expect("deck reads")
+        .model;
+    let file = Path::new("boom.toml");
+    let spec = BoomToml::parse(file, BOOM_TOML).expect("boom.toml parses");
+    let kin = Kinematics::new(file, spec, &mut model).expect("kinematics builds");
+    (model, kin)
+}
+
+fn pos(m: &Model, n: u32) -> Vector3<f64> {
+    m.nodes.get(n).unwrap().position
+}
+
+fn edge_lengths(m: &Model) -> Vec<(u32, f64)> {
+    let mut out = Vec::new();
+    for e in m.elements.iter() {
+        let nodes = e.nodes();
+        for (i, &a) in nodes.iter().enumerate() {
+            for &b in &nodes[i + 1..] {
+                out.push((e.id, (pos(m, a) - pos(m, b)).norm()));
+            }
+        }
+    }
+    out
+}
+
+/// Tip from the angles alone: boom lengths 3 m and 3 m, pin 1 at height 1 m on the slew axis.
+fn tip_forward(slew_deg: f64, abs_deg: [f64; 2]) -> Vector3<f64> {
+    let (a1, a2) = (abs_deg[0].to_radians(), abs_deg[1].to_radians());
+    let r = 3.0 * a1.cos() + 3.0 * a2.cos();
+    let z = 1.0 + 3.0 * a1.sin() + 3.0 * a2.sin();
+    let psi = slew_deg.to_radians();
+    Vector3::new(r * psi.cos(), r * psi.sin(), z)
+}
+
+fn posture(slew_deg: f64, joints: JointInput) -> Posture {
+    Posture {
+        slew: slew_deg.to_radians(),
+        joints,
+    }
+}
+
+fn rel(deg: [f64; 2]) -> JointInput {
+    JointInput::Relative(deg.iter().map(|d| d.to_radians()).collect())
+}
+
+#[test]
+fn reference_angles_are_measured_from_the_mesh() {
+    let (_, kin) = setup();
+    assert_eq!(kin.joint_names(), ["boom1", "boom2"]);
+    for t in &kin.state().relative {
+        assert!(t.abs() < 1e-12, "{t}");
+    }
+}
+
+#[test]
+fn pins_stay_closed_and_shapes_rigid_after_a_posture() {
+    let (mut model, mut kin) = setup();
+    let lengths = edge_lengths(&model);
+    let mass = mass_properties(&model).mass[0];
+    kin.set_posture(&mut model, &posture(87.0, rel([60.0, -25.0])))
+        .unwrap();
+    for (a, b) in [(12, 21), (23, 31)] {
+        let gap = (pos(&model, a) - pos(&model, b)).norm();
+        assert!(gap < 1e-9, "pin {a}-{b} opens by {gap}");
+    }
+    for ((id, before), (_, after)) in lengths.iter().zip(edge_lengths(&model)) {
+        let rel_change = (after - before).abs() / before;
+        // The cylinders change length by design.
+        if *id < 900 {
+            assert!(rel_change < 1e-9, "element {id}: {before} -> {after}");
+        }
+    }
+    let moved = mass_properties(&model).mass[0];
+    assert!((moved - mass).abs() <= 1e-12 * mass, "{mass} -> {moved}");
+    // The chassis did not move.
+    assert_eq!(pos(&model, 1), Vector3::new(-2.0, 0.0, 0.0));
+    let tip = pos(&model, 33);
+    let expected = tip_forward(87.0, [60.0, 35.0]);
+    assert!((tip - expected).norm() < 1e-9, "{tip} vs {expected}");
+}
+
+#[test]
+fn orientation_vectors_and_pin_frames_turn_with_their_body() {
+    let (mut model, mut kin) = setup();
+    kin.set_posture(&mut model, &posture(40.0, rel([30.0, 20.0])))
+        .unwrap();
+    // CBAR 32 (boom 2) keeps its orientation vector's angle to the bar axis.
+    let ElementKind::Line(l) = &model.elements.get(32).unwrap().kind else {
+        panic!()
+    };
+    let Some(boomdyn::model::element::Orientation::Vector(v)) = l.orientation else {
+        panic!()
+    };
+    let v = Vector3::from(v);
+    let axis = pos(&model, 33) - pos(&model, 32);
+    let cos = v.dot(&axis) / (v.norm() * axis.norm());
+    let cos_ref = Vector3::new(0.3, 0.0, 1.0).normalize().dot(&Vector3::x());
+    assert!((cos - cos_ref).abs() < 1e-12);
+    // Pin frames: axis 3 stays along the moved pin axis (Y turned by the slew) at both nodes.
+    let pin = Vector3::new(-(40f64.to_radians().sin()), 40f64.to_radians().cos(), 0.0);
+    for n in [12, 21, 23, 31] {
+        let axes = model.displacement_axes(n).unwrap();
+        let e3 = axes.column(2).into_owned();
+        assert!((e3 - pin).norm() < 1e-12, "node {n}: {e3}");
+    }
+    // The two sides of pin 2 have their own systems, turned by their own bodies.
+    let cd23 = model.nodes.get(23).unwrap().cd;
+    let cd31 = model.nodes.get(31).unwrap().cd;
+    assert_ne!(cd23, cd31);
+}
+
+#[test]
+fn strokes_set_the_cylinder_length_and_stiffness() {
+    let (mut model, mut kin) = setup();
+    let strokes = [1.9, 1.6];
+    kin.set_posture(
+        &mut model,
+        &posture(0.0, JointInput::Strokes(strokes.to_vec())),
+    )
+    .unwrap();
+    for ((d, h), s) in [(13, 22), (25, 32)].into_iter().zip(strokes) {
+        let len = (pos(&model, d) - pos(&model, h)).norm();
+        assert!((len - s).abs() < 1e-9, "{d}-{h}: {len} vs {s}");
+    }
+    let k1 = |pid: u32| match &model.properties.get(pid).unwrap().kind {
+        boomdyn::model::PropertyKind::Bush(p) => p.k[0].unwrap(),
+        _ => panic!(),
+    };
+    assert!(k1(91) != 1e8 && k1(91) > 0.0);
+    // Cylinder element axis along D–H: the orientation vector is the pin axis, normal to it.
+    let ElementKind::Bush(b) = &model.elements.get(901).unwrap().kind else {
+        panic!()
+    };
+    let Some(boomdyn::model::element::Orientation::Vector(v)) = b.orientation else {
+        panic!()
+    };
+    let dh = pos(&model, 22) - pos(&model, 13);
+    assert!(Vector3::from(v).dot(&dh).abs() < 1e-12);
+    let got = kin.strokes();
+    assert!((got[0].unwrap() - 1.9).abs() < 1e-9 && (got[1].unwrap() - 1.6).abs() < 1e-9);
+}
+
+#[test]
+fn out_of_range_input_is_refused_and_leaves_the_model_unchanged() {
+    let (mut model, mut kin) = setup();
+    kin.set_posture(&mut model, &posture(10.0, rel([20.0, 10.0])))
+        .unwrap();
+    let before = model.clone();
+    let cases = [
+        posture(0.0, rel([85.0, 0.0])),
+        posture(0.0, rel([10.0, -31.0])),
+        posture(0.0, JointInput::Strokes(vec![3.0, 1.5])),
+        posture(0.0, JointInput::Relative(vec![0.1])),
+        posture(190.0, rel([0.0, 0.0])),
+    ];
+    for p in &cases {
+        let err = kin.set_posture(&mut model, p).unwrap_err();
+        let text = err.to_string();
+        match err {
+            PostureError::AngleOutOfRange { joint, .. } => {
+                assert!(
+                    text.contains(&joint) && text.contains("valid range"),
+                    "{text}"
+                )
+            }
+            PostureError::Linkage(_) => assert!(text.contains("boom1"), "{text}"),
+            PostureError::WrongCount { .. } | PostureError::SlewOutOfRange { .. } => {}
+            other => panic!("{other}"),
+        }
+        assert_eq!(model, before, "{p:?} changed the model");
+    }
+    assert!(matches!(
+        kin.named("nope"),
+        Err(PostureError::UnknownPosture { .. })
+    ));
+}
+
+#[test]
+fn repeated_postures_do_not_accumulate_error() {
+    let (mut model, mut kin) = setup();
+    let reference = model.clone();
+    for i in 0..200 {
+        let a = (i as f64 * 7.3) % 70.0;
+        kin.set_posture(&mut model, &posture(a * 2.0, rel([a, -a / 3.0])))
+            .unwrap();
+    }
+    let named = kin.named("raised").unwrap();
+    kin.set_posture(&mut model, &named).unwrap();
+    let tip = pos(&model, 33);
+    assert!((tip - tip_forward(30.0, [45.0, 20.0])).norm() < 1e-12);
+    kin.set_posture(&mut model, &posture(0.0, rel([0.0, 0.0])))
+        .unwrap();
+    for n in reference.nodes.iter() {
+        let d = (pos(&model, n.id) - n.position).norm();
+        assert!(d < 1e-12, "node {}: {d}", n.id);
+    }
+}
+
+#[test]
+fn boom_toml_errors_name_the_key_and_problem() {
+    let model = bdf::read_text(Path::new("three_body.bdf"), DECK)
+        .unwrap()
+        .model;
+    let file = Path::new("boom.toml");
+    let check = |text: &str| {
+        let spec = BoomToml::parse(file, text).unwrap();
+        spec.check(file, &model).unwrap_err().to_string()
+    };
+    let unknown = BOOM_TOML.replace("parent = \"turntable\"", "parent = \"tower\"");
+    assert!(check(&unknown).contains("unknown body `tower`"));
+    let twice = BOOM_TOML.replace("element_ranges = [[31, 32]]", "element_ranges = [[22, 32]]");
+    let msg = check(&twice);
+    assert!(
+        msg.contains("boom.toml") && msg.contains("exactly one body"),
+        "{msg}"
+    );
+    let apart = BOOM_TOML.replace("hinge = [23, 31]", "hinge = [22, 31]");
+    let msg = check(&apart);
+    assert!(
+        msg.contains("do not coincide") || msg.contains("not in body"),
+        "{msg}"
+    );
+    let count = BOOM_TOML.replace("absolute = [45.0, 20.0]", "absolute = [45.0]");
+    assert!(check(&count).contains("1 values for 2 joints"));
+    let missing = BOOM_TOML.replace("tip = 33", "tip = 99");
+    assert!(check(&missing).contains("points.tip"));
+}
