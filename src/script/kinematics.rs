@@ -23,7 +23,7 @@ const SIX_BAR_POINTS: [&str; 6] = ["E", "D", "F", "G", "I", "H"];
 const OTHER_KEYS: [&str; 4] = ["kind", "joint", "min_deg", "max_deg"];
 
 /// A number given as float or integer (`-5` for `-5.0`).
-fn number(value: &Dynamic) -> Option<FLOAT> {
+pub(super) fn number(value: &Dynamic) -> Option<FLOAT> {
     value
         .as_float()
         .ok()

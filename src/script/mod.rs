@@ -39,6 +39,7 @@ mod json;
 mod kinematics;
 pub mod modal;
 pub mod model;
+mod posture;
 pub mod run;
 
 pub use error::{render, Sources};
@@ -59,6 +60,7 @@ pub fn new_engine(cancel: Arc<AtomicBool>) -> Engine {
     let mut registry = Registry::new();
     model::register(&mut registry);
     kinematics::register(&mut registry);
+    posture::register(&mut registry);
     excitation::register(&mut registry);
     json::register(&mut registry);
     modal::register(&mut registry);

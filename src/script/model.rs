@@ -3,6 +3,8 @@
 use super::error::{bad_argument, failed};
 use super::Registry;
 use crate::io::bdf;
+use crate::io::boom_toml::BoomToml;
+use crate::kinematics::Kinematics;
 use crate::model::Model;
 use rhai::plugin::*;
 use std::path::{Path, PathBuf};
@@ -22,6 +24,8 @@ pub struct LoadedModel {
     pub source: Option<PathBuf>,
     /// What the reader noticed; `summary()` repeats them.
     pub warnings: Vec<String>,
+    /// The mechanism from the boom.toml beside the deck, for postures.
+    pub kinematics: Option<Kinematics>,
 }
 
 impl ModelHandle {
@@ -78,6 +82,9 @@ mod api {
 
     /// Reads a Nastran/OptiStruct bulk-data deck, with its INCLUDEs, into a Model.
     ///
+    /// A `boom.toml` beside the deck is read too: its bodies, joints and postures make
+    /// `set_posture`, `posture` and `solve_linkage` available for the model.
+    ///
     /// `path` is relative to the current directory. Every cross-reference is checked; an error
     /// names the file, line, card and field. Warnings (for example an SPC set chosen without an
     /// `SPC =` selection) are kept and shown by `m.summary()`.
@@ -89,12 +96,23 @@ mod api {
     #[rhai_fn(return_raw)]
     pub fn load_model(path: &str) -> Result<ModelHandle, Box<EvalAltResult>> {
         let path = Path::new(path);
-        let deck = bdf::read(path).map_err(|e| failed("load_model", e))?;
+        let mut deck = bdf::read(path).map_err(|e| failed("load_model", e))?;
         let source = std::fs::canonicalize(path).map_err(|e| failed("load_model", e))?;
+        let kinematics = match BoomToml::beside(&source) {
+            Some(file) => {
+                let spec = BoomToml::read(&file).map_err(|e| failed("load_model", e))?;
+                Some(
+                    Kinematics::new(&file, spec, &mut deck.model)
+                        .map_err(|e| failed("load_model", e))?,
+                )
+            }
+            None => None,
+        };
         Ok(ModelHandle::new(LoadedModel {
             model: deck.model,
             source: Some(source),
             warnings: deck.warnings,
+            kinematics,
         }))
     }
 
@@ -215,6 +233,7 @@ mod tests {
             model: Model::default(),
             source: None,
             warnings: Vec::new(),
+            kinematics: None,
         });
         let b = a.clone();
         b.write().warnings.push("changed through b".into());
