@@ -346,3 +346,51 @@ fn boom_toml_errors_name_the_key_and_problem() {
     let missing = BOOM_TOML.replace("tip = 33", "tip = 99");
     assert!(check(&missing).contains("points.tip"));
 }
+
+#[test]
+fn scripts_load_boom_toml_and_move_the_model() {
+    use boomdyn::script::new_engine;
+    use std::sync::atomic::AtomicBool;
+    use std::sync::Arc;
+    let dir = tempfile::tempdir().unwrap();
+    let deck = dir.path().join("three_body.bdf");
+    std::fs::write(&deck, DECK).unwrap();
+    std::fs::write(dir.path().join("boom.toml"), BOOM_TOML).unwrap();
+    let engine = new_engine(Arc::new(AtomicBool::new(false)));
+    let script = format!(
+        r#"
+        let m = load_model({:?});
+        set_posture(m, "raised");
+        let p = posture(m);
+        let named = [p.slew, p.absolute[0], p.absolute[1], p.relative[1], p.tip[0], p.tip[1], p.tip[2]];
+        set_posture(m, #{{ slew: 10.0, strokes: [1.9, 1.6] }});
+        let q = posture(m);
+        let s = solve_linkage(m, 1, #{{ stroke: 1.9 }});
+        let t = solve_linkage(m, "boom2", #{{ angle: q.relative[1] }});
+        let bad = false;
+        try {{ set_posture(m, #{{ relative: [95.0, 0.0] }}); }} catch (e) {{ bad = `${{e}}`.contains("boom1"); }}
+        let after = posture(m);
+        named + [q.strokes[0], q.strokes[1], s.angle - q.relative[0], t.stroke, s.dl_dangle, bad, after.slew]
+        "#,
+        deck.to_str().unwrap()
+    );
+    let out: rhai::Array = engine.eval(&script).unwrap();
+    let f = |i: usize| out[i].as_float().unwrap();
+    let tip = tip_forward(30.0, [45.0, 20.0]);
+    let expected = [30.0, 45.0, 20.0, -25.0, tip.x, tip.y, tip.z];
+    for (i, e) in expected.iter().enumerate() {
+        assert!((f(i) - e).abs() < 1e-9, "{i}: {} vs {e}", f(i));
+    }
+    assert!((f(7) - 1.9).abs() < 1e-9 && (f(8) - 1.6).abs() < 1e-9);
+    assert!(f(9).abs() < 1e-9);
+    assert!((f(10) - 1.6).abs() < 1e-9);
+    assert!(f(11) > 0.0);
+    assert!(
+        out[12].as_bool().unwrap(),
+        "out-of-range error names the joint"
+    );
+    assert!(
+        (f(13) - 10.0).abs() < 1e-12,
+        "the failed posture left the model as it was"
+    );
+}
