@@ -541,14 +541,14 @@ impl Kinematics {
         posture: &Posture,
     ) -> Result<(), PostureError> {
         let relative = self.relative_angles(posture)?;
-        if let Some(s) = &self.slew {
-            if !(posture.slew >= s.min - 1e-12 && posture.slew <= s.max + 1e-12) {
-                return Err(PostureError::SlewOutOfRange {
-                    angle_deg: posture.slew.to_degrees(),
-                    min_deg: degrees(s.min),
-                    max_deg: degrees(s.max),
-                });
-            }
+        // Without a [slew] section the only slew is the reference one, 0°.
+        let (min, max) = self.slew.as_ref().map_or((0.0, 0.0), |s| (s.min, s.max));
+        if !(posture.slew >= min - 1e-12 && posture.slew <= max + 1e-12) {
+            return Err(PostureError::SlewOutOfRange {
+                angle_deg: posture.slew.to_degrees(),
+                min_deg: degrees(min),
+                max_deg: degrees(max),
+            });
         }
         let transforms = self.transforms(posture.slew, &relative);
         // Cylinder stiffness first: it is the only part that can still fail.
