@@ -394,3 +394,28 @@ fn scripts_load_boom_toml_and_move_the_model() {
         "the failed posture left the model as it was"
     );
 }
+
+#[test]
+fn a_deck_meshed_in_a_raised_posture_measures_its_reference_angles() {
+    let (mut model, mut kin) = setup();
+    let reference = model.clone();
+    kin.set_posture(&mut model, &posture(0.0, rel([20.0, 10.0])))
+        .unwrap();
+    let file = Path::new("boom.toml");
+    let spec = BoomToml::parse(file, BOOM_TOML).unwrap();
+    let mut raised = Kinematics::new(file, spec, &mut model).unwrap();
+    let measured: Vec<f64> = raised
+        .state()
+        .relative
+        .iter()
+        .map(|t| t.to_degrees())
+        .collect();
+    assert!((measured[0] - 20.0).abs() < 1e-9 && (measured[1] - 10.0).abs() < 1e-9);
+    raised
+        .set_posture(&mut model, &posture(0.0, rel([0.0, 0.0])))
+        .unwrap();
+    for n in reference.nodes.iter() {
+        let d = (pos(&model, n.id) - n.position).norm();
+        assert!(d < 1e-12, "node {}: {d}", n.id);
+    }
+}
