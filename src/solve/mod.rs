@@ -45,6 +45,8 @@ pub mod normal_modes;
 mod options;
 mod ordering;
 mod ortho;
+pub mod periodic;
+pub mod transient;
 mod verify;
 
 pub use error::ModalError;
