@@ -39,6 +39,7 @@ mod json;
 mod kinematics;
 pub mod modal;
 pub mod model;
+pub mod response;
 pub mod run;
 
 pub use error::{render, Sources};
@@ -62,6 +63,7 @@ pub fn new_engine(cancel: Arc<AtomicBool>) -> Engine {
     excitation::register(&mut registry);
     json::register(&mut registry);
     modal::register(&mut registry);
+    response::register(&mut registry);
     let mut engine = registry.finish();
     apply_limits(&mut engine);
     // Undefined variables fail when the script is compiled, not after an hour of solving.

@@ -1,0 +1,307 @@
+//! Dynamic response in scripts: `run_transient`, `run_periodic`, and the `Response` type
+//! (amplitude over the steady window, CSV).
+
+use super::error::{bad_argument, failed};
+use super::excitation::ExcitationHandle;
+use super::modal::ModesHandle;
+use super::model::ModelHandle;
+use super::Registry;
+use crate::solve::periodic::{run_periodic as periodic, PeriodicOptions};
+use crate::solve::transient::{run_transient as transient, Damping, Response, TransientOptions};
+use rhai::plugin::*;
+use rhai::{Array, Map};
+use std::sync::Arc;
+
+/// A response as scripts hold it (shared, read-only).
+#[derive(Debug, Clone)]
+pub struct ResponseHandle(pub Arc<Response>);
+
+pub(super) fn register(registry: &mut Registry) {
+    registry.register_type::<ResponseHandle>("Response");
+    registry.add_topic(
+        "response",
+        "dynamic response: modal transient, periodic steady state, amplitudes, CSV",
+        exported_module!(api),
+    );
+}
+
+/// Options of one function, unknown keys rejected.
+struct Options<'a> {
+    function: &'static str,
+    map: &'a Map,
+}
+
+impl<'a> Options<'a> {
+    fn new(
+        function: &'static str,
+        map: &'a Map,
+        known: &[&str],
+    ) -> Result<Self, Box<EvalAltResult>> {
+        if let Some(key) = map.keys().find(|k| !known.contains(&k.as_str())) {
+            return Err(bad_argument(
+                function,
+                key,
+                &format!("one of the options {}", known.join(", ")),
+                "an unknown option",
+            ));
+        }
+        Ok(Options { function, map })
+    }
+
+    fn number(&self, key: &str) -> Result<Option<f64>, Box<EvalAltResult>> {
+        self.map
+            .get(key)
+            .map(|v| {
+                to_number(v)
+                    .ok_or_else(|| bad_argument(self.function, key, "a number", v.type_name()))
+            })
+            .transpose()
+    }
+
+    fn required(&self, key: &str) -> Result<f64, Box<EvalAltResult>> {
+        self.number(key)?
+            .ok_or_else(|| bad_argument(self.function, key, "a number (required)", "nothing"))
+    }
+
+    fn count(&self, key: &str, default: usize) -> Result<usize, Box<EvalAltResult>> {
+        match self.map.get(key) {
+            None => Ok(default),
+            Some(v) => match v.as_int() {
+                Ok(n) if n > 0 => Ok(n as usize),
+                _ => Err(bad_argument(
+                    self.function,
+                    key,
+                    "a positive integer",
+                    v.type_name(),
+                )),
+            },
+        }
+    }
+
+    fn modes(&self) -> Result<ModesHandle, Box<EvalAltResult>> {
+        self.map
+            .get("modes")
+            .and_then(|v| v.clone().try_cast::<ModesHandle>())
+            .ok_or_else(|| {
+                bad_argument(
+                    self.function,
+                    "modes",
+                    "the Modes of run_modal (required)",
+                    "another value",
+                )
+            })
+    }
+
+    fn damping(&self) -> Result<Damping, Box<EvalAltResult>> {
+        let f = self.function;
+        let Some(v) = self.map.get("damping") else {
+            return Err(bad_argument(
+                f,
+                "damping",
+                "a ratio, an array of ratios or #{ alpha, beta } (required)",
+                "nothing",
+            ));
+        };
+        if let Some(z) = to_number(v) {
+            return Ok(Damping::Ratio(z));
+        }
+        if let Some(a) = v.clone().try_cast::<Array>() {
+            return a
+                .iter()
+                .map(to_number)
+                .collect::<Option<Vec<f64>>>()
+                .map(Damping::PerMode)
+                .ok_or_else(|| bad_argument(f, "damping", "an array of numbers", "another array"));
+        }
+        if let Some(m) = v.clone().try_cast::<Map>() {
+            let o = Options::new(f, &m, &["alpha", "beta"])?;
+            return Ok(Damping::Rayleigh {
+                alpha: o.number("alpha")?.unwrap_or(0.0),
+                beta: o.number("beta")?.unwrap_or(0.0),
+            });
+        }
+        Err(bad_argument(
+            f,
+            "damping",
+            "a ratio, an array of ratios or #{ alpha, beta }",
+            v.type_name(),
+        ))
+    }
+
+    fn outputs(&self) -> Result<Vec<u32>, Box<EvalAltResult>> {
+        let f = self.function;
+        let Some(a) = self
+            .map
+            .get("outputs")
+            .and_then(|v| v.clone().try_cast::<Array>())
+        else {
+            return Err(bad_argument(
+                f,
+                "outputs",
+                "an array of node ids (required)",
+                "another value",
+            ));
+        };
+        a.iter()
+            .map(|v| {
+                v.as_int()
+                    .ok()
+                    .and_then(|i| u32::try_from(i).ok())
+                    .or_else(|| v.clone().into_string().ok().and_then(|s| s.parse().ok()))
+                    .ok_or_else(|| bad_argument(f, "outputs", "node ids", v.type_name()))
+            })
+            .collect()
+    }
+}
+
+fn to_number(v: &Dynamic) -> Option<f64> {
+    v.as_float()
+        .ok()
+        .or_else(|| v.as_int().ok().map(|i| i as f64))
+}
+
+fn direction(function: &str, dir: &str) -> Result<usize, Box<EvalAltResult>> {
+    match dir {
+        "x" | "X" => Ok(0),
+        "y" | "Y" => Ok(1),
+        "z" | "Z" => Ok(2),
+        _ => Err(bad_argument(
+            function,
+            "direction",
+            "\"x\", \"y\" or \"z\"",
+            dir,
+        )),
+    }
+}
+
+#[export_module]
+mod api {
+    use super::*;
+
+    /// Modal transient response from rest: each modal equation integrated exactly for loads
+    /// linear between time steps (no stability limit).
+    ///
+    /// Options: `modes` (from `run_modal`, required), `dt` and `duration` (s, required),
+    /// `damping` (a ratio, an array of ratios per mode, or `#{ alpha, beta }` for Rayleigh,
+    /// required), `outputs` (node ids, required). The excitation's load points must be node ids.
+    ///
+    /// ```rhai
+    /// let r = run_transient(m, exc, #{ modes: modes, dt: 0.01, duration: 120.0, damping: 0.02, outputs: [40001] });
+    /// ```
+    #[rhai_fn(return_raw)]
+    pub fn run_transient(
+        _m: ModelHandle,
+        exc: ExcitationHandle,
+        opts: Map,
+    ) -> Result<ResponseHandle, Box<EvalAltResult>> {
+        const F: &str = "run_transient";
+        let o = Options::new(F, &opts, &["modes", "dt", "duration", "damping", "outputs"])?;
+        let modes = o.modes()?;
+        let options = TransientOptions {
+            modes: None,
+            dt: o.required("dt")?,
+            duration: o.required("duration")?,
+            damping: o.damping()?,
+            outputs: o.outputs()?,
+        };
+        let r = transient(&modes.0, &exc.0, &options).map_err(|e| failed(F, e))?;
+        Ok(ResponseHandle(Arc::new(r)))
+    }
+
+    /// Exact periodic steady state of a pumping excitation: its Fourier harmonics through the
+    /// modal frequency response, summed (the mean through the static modal response).
+    ///
+    /// Options: `modes`, `damping`, `outputs` as for `run_transient`; `periods` (default 5) and
+    /// `samples_per_period` (default 200).
+    ///
+    /// ```rhai
+    /// let r = run_periodic(m, exc, #{ modes: modes, damping: 0.02, outputs: [40001] });
+    /// print(r.amplitude(40001, "y"));
+    /// ```
+    #[rhai_fn(return_raw)]
+    pub fn run_periodic(
+        _m: ModelHandle,
+        exc: ExcitationHandle,
+        opts: Map,
+    ) -> Result<ResponseHandle, Box<EvalAltResult>> {
+        const F: &str = "run_periodic";
+        let o = Options::new(
+            F,
+            &opts,
+            &[
+                "modes",
+                "damping",
+                "outputs",
+                "periods",
+                "samples_per_period",
+            ],
+        )?;
+        let modes = o.modes()?;
+        let options = PeriodicOptions {
+            modes: None,
+            damping: o.damping()?,
+            outputs: o.outputs()?,
+            periods: o.count("periods", 5)?,
+            samples_per_period: o.count("samples_per_period", 200)?,
+        };
+        let r = periodic(&modes.0, &exc.0, &options).map_err(|e| failed(F, e))?;
+        Ok(ResponseHandle(Arc::new(r)))
+    }
+
+    /// (max − min)/2 of the displacement at output `point` in direction "x", "y" or "z" (basic)
+    /// over the steady window: the last 5 pumping periods, or the whole record.
+    ///
+    /// ```rhai
+    /// let a = r.amplitude(40001, "y");
+    /// ```
+    #[rhai_fn(pure, return_raw)]
+    pub fn amplitude(
+        r: &mut ResponseHandle,
+        point: rhai::INT,
+        dir: &str,
+    ) -> Result<f64, Box<EvalAltResult>> {
+        const F: &str = "amplitude";
+        let d = direction(F, dir)?;
+        u32::try_from(point)
+            .ok()
+            .and_then(|p| r.0.amplitude(p, d))
+            .ok_or_else(|| bad_argument(F, "point", "one of the response's outputs", point))
+    }
+
+    /// Writes the displacements as CSV, `t,<p>.ux,<p>.uy,<p>.uz` per output p (m, basic frame),
+    /// one row per time; the file is replaced atomically.
+    ///
+    /// ```rhai
+    /// r.to_csv("out/tip.csv");
+    /// ```
+    #[rhai_fn(pure, return_raw)]
+    pub fn to_csv(r: &mut ResponseHandle, path: &str) -> Result<(), Box<EvalAltResult>> {
+        r.0.to_csv(std::path::Path::new(path))
+            .map_err(|e| failed("to_csv", e))
+    }
+
+    /// The sample times (s).
+    ///
+    /// ```rhai
+    /// let t = r.times();
+    /// ```
+    #[rhai_fn(pure)]
+    pub fn times(r: &mut ResponseHandle) -> Array {
+        r.0.times.iter().map(|&t| t.into()).collect()
+    }
+
+    /// One line describing the response.
+    ///
+    /// ```rhai
+    /// print(r);
+    /// ```
+    #[rhai_fn(name = "to_string", pure)]
+    pub fn to_string(r: &mut ResponseHandle) -> String {
+        format!(
+            "Response: {} outputs, {} samples over {} s",
+            r.0.points.len(),
+            r.0.times.len(),
+            r.0.times.last().copied().unwrap_or(0.0)
+        )
+    }
+}
