@@ -303,3 +303,49 @@ fn damping_forms_and_csv() {
     o.outputs = vec![7];
     assert!(run_transient(&modes, &exc, &o).is_err());
 }
+
+#[test]
+fn rhai_run_transient_and_amplitude() {
+    use boomdyn::script::new_engine;
+    use std::sync::atomic::AtomicBool;
+    use std::sync::Arc;
+    let dir = std::env::temp_dir().join(format!("boomdyn-response-rhai-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let deck = dir.join("sdof.bdf");
+    std::fs::write(
+        &deck,
+        format!(
+            "SOL 103\nCEND\nBEGIN BULK\nGRID,1,,0.,0.,0.,,13456\nCELAS2,10,{K},1,2\n\
+             CONM2,20,1,,{M}\nEIGRL,1,,,1\nENDDATA\n"
+        ),
+    )
+    .unwrap();
+    let loads = dir.join("loads.csv");
+    std::fs::write(
+        &loads,
+        format!("t,1.fx,1.fy,1.fz\n0,0,{F},0\n100,0,{F},0\n"),
+    )
+    .unwrap();
+    let out = dir.join("u.csv");
+    let script = format!(
+        r#"let m = load_model("{}");
+           let modes = run_modal(m, #{{ count: 1 }});
+           let exc = load_excitation("{}");
+           let r = run_transient(m, exc, #{{ modes: modes, dt: 0.0005, duration: 1.0, damping: 0.1, outputs: [1] }});
+           r.to_csv("{}");
+           r.amplitude(1, "y")"#,
+        deck.display(),
+        loads.display(),
+        out.display()
+    );
+    let engine = new_engine(Arc::new(AtomicBool::new(false)));
+    let a: f64 = engine.eval(&script).unwrap();
+    // Step response: from 0 to the first peak (1 + overshoot)·F/k, halved.
+    let exact = 0.5 * (F / K) * (1.0 + (-0.1 * PI / (1.0f64 - 0.01).sqrt()).exp());
+    println!("Rhai step amplitude {a:.6e}, exact {exact:.6e}");
+    assert!((a / exact - 1.0).abs() < 1e-5);
+    assert!(std::fs::read_to_string(&out)
+        .unwrap()
+        .starts_with("t,1.ux,1.uy,1.uz\n"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
