@@ -349,3 +349,48 @@ fn rhai_run_transient_and_amplitude() {
         .starts_with("t,1.ux,1.uy,1.uz\n"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn pumping_excitation_transient_converges_to_periodic() {
+    use boomdyn::excitation::PumpingCondition;
+    use boomdyn::solve::periodic::run_periodic;
+    let deck = format!(
+        "SOL 103\nCEND\nBEGIN BULK\nGRID,1,,0.,0.,0.,,13456\nGRID,2,,-1.,0.,0.,,123456\n\
+         GRID,3,,0.,1.,0.,,123456\nCELAS2,10,{K},1,2\nCONM2,20,1,,{M}\nENDDATA\n"
+    );
+    let model = read_text(Path::new("bend.bdf"), &deck).unwrap().model;
+    let request = ModesRequest {
+        count: Some(1),
+        ..Default::default()
+    };
+    let modes = normal_modes(&model, &request, &|_| {}).unwrap();
+    let mut condition = PumpingCondition::new(7.0e6, 0.267);
+    condition.harmonics = Some(12);
+    let route = [
+        (LoadPoint::node(2), Vector3::new(-1.0, 0.0, 0.0)),
+        (LoadPoint::node(1), Vector3::zeros()),
+        (LoadPoint::node(3), Vector3::new(0.0, 1.0, 0.0)),
+    ];
+    let exc = Excitation::from_route(&route, &[0.0625], &condition).unwrap();
+    let period = exc.period().unwrap();
+    let zeta = 0.05;
+    let st = run_periodic(
+        &modes,
+        &exc,
+        &PeriodicOptions {
+            modes: None,
+            damping: Damping::Ratio(zeta),
+            outputs: vec![1],
+            periods: 5,
+            samples_per_period: 4000,
+        },
+    )
+    .unwrap();
+    let tr = run_transient(&modes, &exc, &options(period / 4000.0, 10.0 * period, zeta)).unwrap();
+    let (a_tr, a_st) = (tr.amplitude(1, 1).unwrap(), st.amplitude(1, 1).unwrap());
+    let err = (a_tr / a_st - 1.0).abs();
+    println!(
+        "pumping, 12 harmonics: transient amplitude {a_tr:.6e}, periodic {a_st:.6e}, rel {err:.1e}"
+    );
+    assert!(a_st > 0.0 && err < 1e-3, "{a_tr} {a_st}");
+}
