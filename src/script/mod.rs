@@ -40,6 +40,7 @@ mod kinematics;
 pub mod modal;
 pub mod model;
 mod posture;
+pub mod response;
 pub mod run;
 
 pub use error::{render, Sources};
@@ -64,6 +65,7 @@ pub fn new_engine(cancel: Arc<AtomicBool>) -> Engine {
     excitation::register(&mut registry);
     json::register(&mut registry);
     modal::register(&mut registry);
+    response::register(&mut registry);
     let mut engine = registry.finish();
     apply_limits(&mut engine);
     // Undefined variables fail when the script is compiled, not after an hour of solving.
