@@ -419,3 +419,84 @@ fn a_deck_meshed_in_a_raised_posture_measures_its_reference_angles() {
         assert!(d < 1e-12, "node {}: {d}", n.id);
     }
 }
+
+/// The pumping excitation of the model's `[pipe]` follows the posture: `load_excitation(m, …)`
+/// gives the forces of a bare route through the pipe nodes at their moved positions, and
+/// different forces in another posture (the elbows turn with the booms).
+#[test]
+fn model_pipe_excitation_follows_the_posture() {
+    use boomdyn::excitation::route::LoadPoint;
+    use boomdyn::excitation::{Excitation, PumpingCondition};
+    use boomdyn::script::new_engine;
+    use std::sync::atomic::AtomicBool;
+    use std::sync::Arc;
+    let toml = format!("{BOOM_TOML}\n[pipe]\nnodes = [2, 12, 23, 33]\nradius = 0.0625\n");
+    let dir = tempfile::tempdir().unwrap();
+    let deck = dir.path().join("three_body.bdf");
+    std::fs::write(&deck, DECK).unwrap();
+    std::fs::write(dir.path().join("boom.toml"), &toml).unwrap();
+    let engine = new_engine(Arc::new(AtomicBool::new(false)));
+    let script = format!(
+        r#"
+        let m = load_model({:?});
+        set_posture(m, "raised");
+        let a = load_excitation(m, #{{ pressure_mpa: 7.0, frequency_hz: 0.267 }}).stage_forces().pumping;
+        set_posture(m, #{{ slew: 0.0, absolute: [10.0, 0.0] }});
+        let b = load_excitation(m, #{{ pressure_mpa: 7.0, frequency_hz: 0.267 }}).stage_forces().pumping;
+        [a, b]
+        "#,
+        deck.to_str().unwrap()
+    );
+    let out: rhai::Array = engine.eval(&script).unwrap();
+    let forces = |v: &rhai::Dynamic| -> Vec<[f64; 3]> {
+        v.clone()
+            .cast::<rhai::Array>()
+            .iter()
+            .map(|f| {
+                let f = f.clone().cast::<rhai::Array>();
+                std::array::from_fn(|i| f[i].as_float().unwrap())
+            })
+            .collect()
+    };
+    let (raised, low) = (forces(&out[0]), forces(&out[1]));
+
+    // Independent route: the same posture set in Rust, positions read off the moved model.
+    let toml_path = Path::new("boom.toml");
+    let mut model = bdf::read_text(Path::new("three_body.bdf"), DECK)
+        .unwrap()
+        .model;
+    let spec = BoomToml::parse(toml_path, &toml).unwrap();
+    let mut kin = Kinematics::new(toml_path, spec, &mut model).unwrap();
+    let posture = kin.named("raised").unwrap();
+    kin.set_posture(&mut model, &posture).unwrap();
+    let points: Vec<(LoadPoint, Vector3<f64>)> = [2, 12, 23, 33]
+        .iter()
+        .map(|&n| (LoadPoint::node(n), pos(&model, n)))
+        .collect();
+    let expected =
+        Excitation::from_route(&points, &[0.0625], &PumpingCondition::new(7e6, 0.267)).unwrap();
+    let Excitation::Pumping(p) = expected else {
+        panic!("pumping excitation")
+    };
+    let want = &p.stage_forces().pumping.forces;
+    assert_eq!(raised.len(), 4);
+    for (got, want) in raised.iter().zip(want) {
+        for i in 0..3 {
+            assert!(
+                (got[i] - want[i]).abs() <= 1e-9 * want.norm().max(1.0),
+                "{got:?} vs {want}"
+            );
+        }
+    }
+    // Another posture turns the elbows: the elbow force at the boom-1 hinge changes.
+    let d: f64 = (0..3)
+        .map(|i| (raised[1][i] - low[1][i]).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    assert!(
+        d > 1.0,
+        "elbow force unchanged between postures: {:?} vs {:?}",
+        raised[1],
+        low[1]
+    );
+}

@@ -2,6 +2,7 @@
 //! wide CSV, their stage forces, Fourier series, CSV export and plots.
 
 use super::error::{bad_argument, failed};
+use super::model::ModelHandle;
 use super::Registry;
 use crate::excitation::route::{LoadPoint, Route};
 use crate::excitation::{plot, Excitation, PipeExcitation, PumpingCondition};
@@ -164,10 +165,6 @@ const PIPE_OPTIONS: [&str; 11] = [
 fn pipe_excitation_from(options: &Map) -> Result<ExcitationHandle, Box<EvalAltResult>> {
     const F: &str = "pipe_excitation";
     let o = Options::new(F, options, &PIPE_OPTIONS)?;
-    let required = |key: &str| -> Result<f64, Box<EvalAltResult>> {
-        o.number(key)?
-            .ok_or_else(|| bad_argument(F, key, "given (a number)", "nothing"))
-    };
     let route = o
         .array("route")?
         .ok_or_else(|| bad_argument(F, "route", "given ([[x, y, z], …] in m)", "nothing"))?;
@@ -190,23 +187,43 @@ fn pipe_excitation_from(options: &Map) -> Result<ExcitationHandle, Box<EvalAltRe
             })
         })
         .collect::<Result<Vec<_>, _>>()?;
-    let radii = match options.get("radius") {
-        None => return Err(bad_argument(F, "radius", "given (m)", "nothing")),
-        Some(r) => match to_number(r) {
-            Some(x) => vec![x],
-            None => r
-                .clone()
-                .try_cast::<Array>()
-                .and_then(|a| a.iter().map(to_number).collect::<Option<Vec<f64>>>())
-                .ok_or_else(|| {
-                    bad_argument(
-                        F,
-                        "radius",
-                        "a number or one number per segment",
-                        describe_value(r),
-                    )
-                })?,
-        },
+    let radii =
+        radii_from(F, options)?.ok_or_else(|| bad_argument(F, "radius", "given (m)", "nothing"))?;
+    let condition = condition_from(F, &o)?;
+    let route = Route::bare(&vertices, &radii).map_err(|e| failed(F, e))?;
+    let exc = PipeExcitation::new(route, &condition).map_err(|e| failed(F, e))?;
+    Ok(ExcitationHandle(Arc::new(Excitation::Pumping(Box::new(
+        exc,
+    )))))
+}
+
+/// `radius`: one number or one per segment; `None` when not given.
+fn radii_from(f: &'static str, options: &Map) -> Result<Option<Vec<f64>>, Box<EvalAltResult>> {
+    let Some(r) = options.get("radius") else {
+        return Ok(None);
+    };
+    if let Some(x) = to_number(r) {
+        return Ok(Some(vec![x]));
+    }
+    r.clone()
+        .try_cast::<Array>()
+        .and_then(|a| a.iter().map(to_number).collect::<Option<Vec<f64>>>())
+        .map(Some)
+        .ok_or_else(|| {
+            bad_argument(
+                f,
+                "radius",
+                "a number or one number per segment",
+                describe_value(r),
+            )
+        })
+}
+
+/// The pumping condition options shared by `pipe_excitation` and `load_excitation(m, …)`.
+fn condition_from(f: &'static str, o: &Options) -> Result<PumpingCondition, Box<EvalAltResult>> {
+    let required = |key: &str| -> Result<f64, Box<EvalAltResult>> {
+        o.number(key)?
+            .ok_or_else(|| bad_argument(f, key, "given (a number)", "nothing"))
     };
     let mut condition =
         PumpingCondition::new(required("pressure_mpa")? * 1e6, required("frequency_hz")?);
@@ -223,11 +240,45 @@ fn pipe_excitation_from(options: &Map) -> Result<ExcitationHandle, Box<EvalAltRe
     condition.reversing_time = o.number("reversing_time")?;
     condition.ramp_time = o.number("ramp_time")?;
     condition.harmonics = o.count("harmonics")?;
-    let route = Route::bare(&vertices, &radii).map_err(|e| failed(F, e))?;
-    let exc = PipeExcitation::new(route, &condition).map_err(|e| failed(F, e))?;
-    Ok(ExcitationHandle(Arc::new(Excitation::Pumping(Box::new(
-        exc,
-    )))))
+    Ok(condition)
+}
+
+/// `load_excitation(m, …)`: the route is the model's `[pipe]` nodes at their current positions
+/// (the posture the model is in), named by node id, flow from the first node to the last.
+fn model_excitation(
+    m: &ModelHandle,
+    options: &Map,
+) -> Result<ExcitationHandle, Box<EvalAltResult>> {
+    const F: &str = "load_excitation";
+    let o = Options::new(F, options, &PIPE_OPTIONS[1..])?;
+    let loaded = m.read();
+    let pipe = loaded
+        .kinematics
+        .as_ref()
+        .and_then(|k| k.spec.pipe.as_ref())
+        .ok_or_else(|| {
+            failed(
+                F,
+                "the model has no [pipe] (pipe centre-line nodes) in a boom.toml beside its deck",
+            )
+        })?;
+    let points = pipe
+        .nodes
+        .iter()
+        .map(|&id| {
+            loaded
+                .model
+                .nodes
+                .get(id)
+                .map(|n| (LoadPoint::node(id), n.position))
+                .ok_or_else(|| failed(F, format!("[pipe] node {id} is not a grid of the model")))
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    let radii = radii_from(F, options)?.unwrap_or_else(|| vec![pipe.radius]);
+    let condition = condition_from(F, &o)?;
+    Excitation::from_route(&points, &radii, &condition)
+        .map(|e| ExcitationHandle(Arc::new(e)))
+        .map_err(|e| failed(F, e))
 }
 
 /// The sampling times of `to_csv` and `plot`: `periods` or `duration` (s), and `dt` (s).
@@ -368,6 +419,25 @@ mod api {
         Excitation::read_csv(Path::new(path))
             .map(|e| ExcitationHandle(Arc::new(e)))
             .map_err(|e| failed("load_excitation", e))
+    }
+
+    /// The pumping excitation of the model's conveying pipe in its current posture.
+    ///
+    /// The route is the `[pipe]` nodes of the model's boom.toml (pump first, outlet last; the
+    /// chassis and boom pipe alike) at their current positions, so it follows `set_posture`;
+    /// the load points are named by node id. `radius` defaults to `[pipe] radius`. The other
+    /// options are those of `pipe_excitation` (`pressure_mpa` and `frequency_hz` required).
+    ///
+    /// ```rhai
+    /// set_posture(m, "horizontal");
+    /// let exc = load_excitation(m, #{ pressure_mpa: 7.0, frequency_hz: 0.267, harmonics: 5 });
+    /// ```
+    #[rhai_fn(name = "load_excitation", return_raw)]
+    pub fn load_excitation_of_model(
+        m: ModelHandle,
+        options: Map,
+    ) -> Result<ExcitationHandle, Box<EvalAltResult>> {
+        model_excitation(&m, &options)
     }
 
     /// The quasi-static forces on the pipe of both stages, and the pressures, per route vertex.
