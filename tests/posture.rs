@@ -500,3 +500,40 @@ fn model_pipe_excitation_follows_the_posture() {
         low[1]
     );
 }
+
+/// `posture_svg` draws the moved boom: one polyline through the hinges to the tip, a line per
+/// cylinder, the angles and strokes the posture reports, and the tip's height and reach.
+#[test]
+fn posture_svg_draws_the_boom_plane_with_angles_strokes_and_tip() {
+    use boomdyn::kinematics::picture::posture_svg;
+    let (mut model, mut kin) = setup();
+    let posture = kin.named("raised").unwrap();
+    kin.set_posture(&mut model, &posture).unwrap();
+    let svg = posture_svg(&model, &kin);
+    assert!(svg.starts_with("<svg") && svg.trim_end().ends_with("</svg>"));
+    let polyline = svg.lines().find(|l| l.starts_with("<polyline")).unwrap();
+    let points = polyline.split('"').nth(1).unwrap().split(' ').count();
+    assert_eq!(points, 3, "two hinges and the tip");
+    assert_eq!(svg.matches("<line").count(), 3, "ground and two cylinders");
+    let state = kin.state();
+    for (name, (rel, abs)) in ["boom1", "boom2"]
+        .iter()
+        .zip(state.relative.iter().zip(state.absolute()))
+    {
+        let label = format!(
+            "{name}: θ = {:.1}°, abs {:.1}°",
+            rel.to_degrees(),
+            abs.to_degrees()
+        );
+        assert!(svg.contains(&label), "missing {label}");
+    }
+    for (name, stroke) in ["boom1", "boom2"].iter().zip(kin.strokes()) {
+        let label = format!("{name} cylinder L = {:.3} m", stroke.unwrap());
+        assert!(svg.contains(&label), "missing {label}");
+    }
+    // The tip in the boom plane: height z, reach along the slewed boom direction from the centre.
+    let tip = pos(&model, 33);
+    let reach = (tip.x * tip.x + tip.y * tip.y).sqrt();
+    let label = format!("tip: height {:.3} m, reach {reach:.3} m, slew 30.0°", tip.z);
+    assert!(svg.contains(&label), "missing {label}");
+}

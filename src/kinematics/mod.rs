@@ -9,6 +9,7 @@
 
 pub mod cylinder;
 pub mod linkage;
+pub mod picture;
 pub mod posture;
 
 pub use cylinder::{Cylinder, CylinderError, CylinderStiffness};

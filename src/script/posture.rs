@@ -200,6 +200,22 @@ mod api {
         Ok(out)
     }
 
+    /// Draws the side view of the boom plane as SVG: booms, cylinders, each joint's relative and
+    /// absolute angle, each cylinder's stroke, and the tip's height and reach.
+    ///
+    /// ```rhai
+    /// set_posture(m, "big_arched");
+    /// posture_svg(m, "out/big_arched.svg");
+    /// ```
+    #[rhai_fn(return_raw)]
+    pub fn posture_svg(m: ModelHandle, path: &str) -> Result<(), Box<EvalAltResult>> {
+        let loaded = m.read();
+        let kin = kinematics("posture_svg", &loaded)?;
+        let svg = crate::kinematics::picture::posture_svg(&loaded.model, kin);
+        crate::io::atomic_write(std::path::Path::new(path), svg.as_bytes())
+            .map_err(|e| failed("posture_svg", format!("{path}: {e}")))
+    }
+
     /// Solves joint `joint`'s linkage (1-based, in boom.toml order) for `#{ stroke: L }` or
     /// `#{ angle: deg }`: a map of `angle` (relative, degrees), `stroke` and `dl_dangle` (length
     /// per radian). Outside the joint's valid range it is an error naming the joint and range.
