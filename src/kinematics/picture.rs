@@ -7,6 +7,14 @@ use crate::model::{ElementKind, Model};
 use nalgebra::Vector3;
 use std::fmt::Write as _;
 
+/// A cylinder as drawn: joint name, base D and head H in the side view, stroke.
+struct CylinderLine {
+    joint: String,
+    d: (f64, f64),
+    h: (f64, f64),
+    stroke: Option<f64>,
+}
+
 /// The schematic of `model` in the posture `kin` last set.
 pub fn posture_svg(model: &Model, kin: &Kinematics) -> String {
     let pos = |id: u32| model.nodes.get(id).map(|n| n.position);
@@ -36,7 +44,7 @@ pub fn posture_svg(model: &Model, kin: &Kinematics) -> String {
         .map_or(Vector3::zeros(), |s| Vector3::from(s.centre));
     let side = |p: &Vector3<f64>| ((p - centre).dot(&dir), p.z);
 
-    let cylinders: Vec<(String, (f64, f64), (f64, f64), Option<f64>)> = kin
+    let cylinders: Vec<CylinderLine> = kin
         .spec
         .joints
         .iter()
@@ -58,7 +66,7 @@ pub fn posture_svg(model: &Model, kin: &Kinematics) -> String {
     let all: Vec<(f64, f64)> = pts
         .iter()
         .copied()
-        .chain(cylinders.iter().flat_map(|c| [c.1, c.2]))
+        .chain(cylinders.iter().flat_map(|c| [c.d, c.h]))
         .chain([(0.0, 0.0)])
         .collect();
     let (mut x0, mut x1, mut z0, mut z1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
@@ -121,7 +129,13 @@ pub fn posture_svg(model: &Model, kin: &Kinematics) -> String {
             absolute.get(i).map_or(f64::NAN, |a| a.to_degrees())
         );
     }
-    for (name, a, b, stroke) in &cylinders {
+    for CylinderLine {
+        joint: name,
+        d: a,
+        h: b,
+        stroke,
+    } in &cylinders
+    {
         let _ = writeln!(
             s,
             r##"<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#c0504d" stroke-width="{}"/>"##,
