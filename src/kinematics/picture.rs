@@ -54,12 +54,12 @@ pub fn posture_svg(model: &Model, kin: &Kinematics) -> String {
             let ElementKind::Bush(b) = &model.elements.get(c.element)?.kind else {
                 return None;
             };
-            Some((
-                j.name.clone(),
-                side(&pos(b.ga)?),
-                side(&pos(b.gb?)?),
+            Some(CylinderLine {
+                joint: j.name.clone(),
+                d: side(&pos(b.ga)?),
+                h: side(&pos(b.gb?)?),
                 stroke,
-            ))
+            })
         })
         .collect();
     let pts: Vec<(f64, f64)> = chain.iter().map(side).collect();
