@@ -182,7 +182,7 @@ pub struct ResolvedBodies {
     /// Per body (in file order), its nodes, sorted.
     pub nodes: Vec<Vec<u32>>,
     /// Node id → body index.
-    pub body_of: BTreeMap<u32, usize>,
+    pub body_of: crate::model::ids::IdIndex<usize>,
 }
 
 impl BoomToml {
@@ -227,7 +227,7 @@ impl BoomToml {
             .filter_map(|j| j.cylinder.as_ref().map(|c| c.element))
             .collect();
         let mut nodes = Vec::with_capacity(self.bodies.len());
-        let mut body_of: BTreeMap<u32, usize> = BTreeMap::new();
+        let mut body_of = crate::model::ids::IdIndex::<usize>::default();
         for (b, body) in self.bodies.iter().enumerate() {
             let key = |field: &str| format!("bodies[{b}] ({}).{field}", body.name);
             if self.bodies[..b].iter().any(|o| o.name == body.name) {

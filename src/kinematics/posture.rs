@@ -626,6 +626,14 @@ impl Kinematics {
             .iter()
             .flat_map(|(map, table)| map.iter().map(move |e| (e, *table)))
         {
+            // Only these carry directions or offsets that turn with their body; the others
+            // (shells, solids, rods, springs) are fully described by their moved nodes.
+            if !matches!(
+                reference.kind,
+                ElementKind::Line(_) | ElementKind::Bush(_) | ElementKind::Conm2(_)
+            ) {
+                continue;
+            }
             let first = reference.nodes().first().copied().unwrap_or(0);
             let Some(&b) = body_of.get(&first) else {
                 continue;
