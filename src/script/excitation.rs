@@ -3,6 +3,7 @@
 
 use super::error::{bad_argument, failed};
 use super::model::ModelHandle;
+use super::options::{describe_value, to_number, Options};
 use super::Registry;
 use crate::excitation::route::{LoadPoint, Route};
 use crate::excitation::{plot, Excitation, PipeExcitation, PumpingCondition};
@@ -61,79 +62,6 @@ pub(super) fn register(registry: &mut Registry) {
         "pumping loads of the conveying pipe, measured loads (wide CSV), plots",
         exported_module!(api),
     );
-}
-
-/// A map of options read by one function: typed getters, and unknown keys rejected so that a
-/// misspelt option is an error rather than silently ignored.
-struct Options<'a> {
-    function: &'static str,
-    map: &'a Map,
-}
-
-impl<'a> Options<'a> {
-    fn new(
-        function: &'static str,
-        map: &'a Map,
-        known: &[&str],
-    ) -> Result<Self, Box<EvalAltResult>> {
-        if let Some(key) = map.keys().find(|k| !known.contains(&k.as_str())) {
-            return Err(bad_argument(
-                function,
-                key,
-                &format!("one of the options {}", known.join(", ")),
-                "an unknown option",
-            ));
-        }
-        Ok(Options { function, map })
-    }
-
-    fn number(&self, key: &str) -> Result<Option<f64>, Box<EvalAltResult>> {
-        self.map
-            .get(key)
-            .map(|v| to_number(v).ok_or_else(|| self.wrong(key, "a number", v)))
-            .transpose()
-    }
-
-    fn count(&self, key: &str) -> Result<Option<usize>, Box<EvalAltResult>> {
-        self.map
-            .get(key)
-            .map(|v| {
-                v.as_int()
-                    .ok()
-                    .and_then(|i| usize::try_from(i).ok())
-                    .ok_or_else(|| self.wrong(key, "a whole number ≥ 0", v))
-            })
-            .transpose()
-    }
-
-    fn array(&self, key: &str) -> Result<Option<Array>, Box<EvalAltResult>> {
-        self.map
-            .get(key)
-            .map(|v| {
-                v.clone()
-                    .try_cast::<Array>()
-                    .ok_or_else(|| self.wrong(key, "an array", v))
-            })
-            .transpose()
-    }
-
-    fn wrong(&self, key: &str, expected: &str, got: &Dynamic) -> Box<EvalAltResult> {
-        bad_argument(self.function, key, expected, describe_value(got))
-    }
-}
-
-fn to_number(v: &Dynamic) -> Option<f64> {
-    v.as_float()
-        .ok()
-        .or_else(|| v.as_int().ok().map(|i| i as f64))
-}
-
-fn describe_value(v: &Dynamic) -> String {
-    if v.is_string() {
-        format!("{:?}", v.to_string())
-    } else {
-        format!("{v} ({})", v.type_name())
-    }
 }
 
 fn vec_array(v: &Vector3<f64>) -> Dynamic {

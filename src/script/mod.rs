@@ -39,6 +39,7 @@ mod json;
 mod kinematics;
 pub mod modal;
 pub mod model;
+mod options;
 mod posture;
 pub mod response;
 pub mod run;

@@ -5,6 +5,7 @@ use super::error::{bad_argument, failed};
 use super::excitation::ExcitationHandle;
 use super::modal::ModesHandle;
 use super::model::ModelHandle;
+use super::options::{to_number, Options};
 use super::Registry;
 use crate::solve::periodic::{run_periodic as periodic, PeriodicOptions};
 use crate::solve::transient::{run_transient as transient, Damping, Response, TransientOptions};
@@ -25,59 +26,8 @@ pub(super) fn register(registry: &mut Registry) {
     );
 }
 
-/// Options of one function, unknown keys rejected.
-struct Options<'a> {
-    function: &'static str,
-    map: &'a Map,
-}
-
-impl<'a> Options<'a> {
-    fn new(
-        function: &'static str,
-        map: &'a Map,
-        known: &[&str],
-    ) -> Result<Self, Box<EvalAltResult>> {
-        if let Some(key) = map.keys().find(|k| !known.contains(&k.as_str())) {
-            return Err(bad_argument(
-                function,
-                key,
-                &format!("one of the options {}", known.join(", ")),
-                "an unknown option",
-            ));
-        }
-        Ok(Options { function, map })
-    }
-
-    fn number(&self, key: &str) -> Result<Option<f64>, Box<EvalAltResult>> {
-        self.map
-            .get(key)
-            .map(|v| {
-                to_number(v)
-                    .ok_or_else(|| bad_argument(self.function, key, "a number", v.type_name()))
-            })
-            .transpose()
-    }
-
-    fn required(&self, key: &str) -> Result<f64, Box<EvalAltResult>> {
-        self.number(key)?
-            .ok_or_else(|| bad_argument(self.function, key, "a number (required)", "nothing"))
-    }
-
-    fn count(&self, key: &str, default: usize) -> Result<usize, Box<EvalAltResult>> {
-        match self.map.get(key) {
-            None => Ok(default),
-            Some(v) => match v.as_int() {
-                Ok(n) if n > 0 => Ok(n as usize),
-                _ => Err(bad_argument(
-                    self.function,
-                    key,
-                    "a positive integer",
-                    v.type_name(),
-                )),
-            },
-        }
-    }
-
+/// The options only the response functions read.
+impl Options<'_> {
     fn modes(&self) -> Result<ModesHandle, Box<EvalAltResult>> {
         self.map
             .get("modes")
@@ -152,12 +102,6 @@ impl<'a> Options<'a> {
             })
             .collect()
     }
-}
-
-fn to_number(v: &Dynamic) -> Option<f64> {
-    v.as_float()
-        .ok()
-        .or_else(|| v.as_int().ok().map(|i| i as f64))
 }
 
 fn direction(function: &str, dir: &str) -> Result<usize, Box<EvalAltResult>> {
@@ -241,8 +185,8 @@ mod api {
             modes: None,
             damping: o.damping()?,
             outputs: o.outputs()?,
-            periods: o.count("periods", 5)?,
-            samples_per_period: o.count("samples_per_period", 200)?,
+            periods: o.positive("periods", 5)?,
+            samples_per_period: o.positive("samples_per_period", 200)?,
         };
         let r = periodic(&modes.0, &exc.0, &options).map_err(|e| failed(F, e))?;
         Ok(ResponseHandle(Arc::new(r)))
