@@ -139,13 +139,8 @@ fn modes(
         println!(
             " mode    frequency (Hz)      eigenvalue   gen. mass   eff. mass Tx      Ty      Tz"
         );
-        let total: [f64; 3] = std::array::from_fn(|d| {
-            m.effective_mass
-                .iter()
-                .map(|e| e[d])
-                .sum::<f64>()
-                .max(f64::MIN_POSITIVE)
-        });
+        let total: [f64; 3] =
+            std::array::from_fn(|d| m.effective_mass.iter().map(|e| e[d]).sum::<f64>());
         for i in 0..m.eigenvalues.len() {
             let e = m.effective_mass[i];
             println!(
@@ -159,7 +154,10 @@ fn modes(
                 e[2]
             );
         }
-        let _ = total;
+        println!(
+            "effective mass of these modes: {:.6e} (Tx) {:.6e} (Ty) {:.6e} (Tz)",
+            total[0], total[1], total[2]
+        );
         let st = &m.solution.stats;
         println!(
             "Sturm check at {:.6e}: {} expected, {} found; factor entries {}, {} operator applications, {:.2} s",

@@ -114,7 +114,8 @@ pub fn contribution(
                 j: *j,
                 nsm: *nsm,
             };
-            elem(nodes.to_vec(), rod.matrices(model, e, nodes, mass))
+            let mat = material(model, e, rod.mid)?;
+            elem(nodes.to_vec(), rod.matrices(model, nodes, &mat, mass))
         }
         ElementKind::Conrod {
             nodes,
@@ -130,7 +131,8 @@ pub fn contribution(
                 j: *j,
                 nsm: *nsm,
             };
-            elem(nodes.to_vec(), rod.matrices(model, e, nodes, mass))
+            let mat = material(model, e, rod.mid)?;
+            elem(nodes.to_vec(), rod.matrices(model, nodes, &mat, mass))
         }
         ElementKind::Bush(b) => {
             let Some(PropertyKind::Bush(p)) = prop(b.pid) else {
@@ -267,19 +269,17 @@ impl RodData {
     fn matrices(
         &self,
         model: &Model,
-        e: &Element,
         nodes: &[u32; 2],
+        mat: &Isotropic,
         mass: MassKind,
     ) -> Result<ElementMatrices, super::ElementError> {
-        let mat = material(model, e, self.mid)
-            .map_err(|x| super::ElementError::BadProperty(x.to_string()))?;
         rod_matrices(
             position(model, nodes[0]),
             position(model, nodes[1]),
             self.area,
             self.j.unwrap_or(0.0),
             self.nsm.unwrap_or(0.0),
-            &mat,
+            mat,
             mass,
         )
     }

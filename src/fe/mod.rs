@@ -16,6 +16,8 @@ pub mod rod;
 pub mod shell;
 pub mod solid;
 pub mod spring;
+#[cfg(test)]
+mod test_support;
 
 use nalgebra::{DMatrix, Vector3};
 

@@ -694,6 +694,7 @@ fn tria3(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::fe::test_support::solve_prescribed as solve;
     use approx::assert_relative_eq;
     use nalgebra::{DVector, Rotation3, SymmetricEigen};
     use std::collections::HashMap;
@@ -816,31 +817,6 @@ mod tests {
             }
             (k, m)
         }
-    }
-
-    fn solve(k: &DMatrix<f64>, f: &DVector<f64>, fixed: &HashMap<usize, f64>) -> DVector<f64> {
-        let n = k.nrows();
-        let free: Vec<usize> = (0..n).filter(|i| !fixed.contains_key(i)).collect();
-        let mut u = DVector::zeros(n);
-        for (&i, &v) in fixed {
-            u[i] = v;
-        }
-        let kff = DMatrix::from_fn(free.len(), free.len(), |i, j| k[(free[i], free[j])]);
-        let rhs = DVector::from_fn(free.len(), |i, _| {
-            f[free[i]]
-                - fixed
-                    .iter()
-                    .map(|(&j, &v)| k[(free[i], j)] * v)
-                    .sum::<f64>()
-        });
-        let uf = kff
-            .cholesky()
-            .expect("stiffness not positive definite")
-            .solve(&rhs);
-        for (i, &d) in free.iter().enumerate() {
-            u[d] = uf[i];
-        }
-        u
     }
 
     /// Lowest natural frequency ω over the `free` dofs: massless dofs are condensed out

@@ -18,10 +18,13 @@ pub struct Summary {
 impl Model {
     pub fn summary(&self) -> Summary {
         let mut cards = BTreeMap::new();
-        let mut count = |name: &str| *cards.entry(name.to_string()).or_insert(0) += 1;
-        self.nodes.iter().for_each(|_| count("GRID"));
-        if !self.scalar_points.is_empty() {
-            *cards.entry("SPOINT".to_string()).or_insert(0) += self.scalar_points.len();
+        for (name, n) in [
+            ("GRID", self.nodes.len()),
+            ("SPOINT", self.scalar_points.len()),
+        ] {
+            if n > 0 {
+                cards.insert(name.to_string(), n);
+            }
         }
         let mut count = |name: &str| *cards.entry(name.to_string()).or_insert(0) += 1;
         for c in &self.coords {

@@ -3,6 +3,7 @@
 //! frames"); the library works in radians.
 
 use super::error::{bad_argument, failed};
+use super::options::to_number as number;
 use super::Registry;
 use crate::kinematics::linkage::Point;
 use crate::kinematics::{Linkage, LinkagePoints, Range};
@@ -21,14 +22,6 @@ pub(super) fn register(registry: &mut Registry) {
 const DIRECT_POINTS: [&str; 3] = ["E", "D", "H"];
 const SIX_BAR_POINTS: [&str; 6] = ["E", "D", "F", "G", "I", "H"];
 const OTHER_KEYS: [&str; 4] = ["kind", "joint", "min_deg", "max_deg"];
-
-/// A number given as float or integer (`-5` for `-5.0`).
-pub(super) fn number(value: &Dynamic) -> Option<FLOAT> {
-    value
-        .as_float()
-        .ok()
-        .or_else(|| value.as_int().ok().map(|i| i as FLOAT))
-}
 
 fn point(
     spec: &Map,

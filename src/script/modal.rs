@@ -3,6 +3,7 @@
 
 use super::error::{bad_argument, failed};
 use super::model::ModelHandle;
+use super::options::Options;
 use super::Registry;
 use crate::fe::assembly::AssemblyOptions;
 use crate::fe::MassKind;
@@ -21,18 +22,6 @@ pub(super) fn register(registry: &mut Registry) {
         "normal modes: solve, frequencies, shapes, MAC, ParaView export",
         exported_module!(api),
     );
-}
-
-fn number(opts: &rhai::Map, key: &str, function: &str) -> Result<Option<f64>, Box<EvalAltResult>> {
-    match opts.get(key) {
-        None => Ok(None),
-        Some(v) => v
-            .as_float()
-            .ok()
-            .or_else(|| v.as_int().ok().map(|i| i as f64))
-            .map(Some)
-            .ok_or_else(|| bad_argument(function, key, "a number", v.type_name())),
-    }
 }
 
 /// Mode number (1-based, as in Nastran tables) → index.
@@ -66,16 +55,7 @@ mod api {
     #[rhai_fn(return_raw)]
     pub fn run_modal(m: ModelHandle, opts: rhai::Map) -> Result<ModesHandle, Box<EvalAltResult>> {
         const F: &str = "run_modal";
-        for key in opts.keys() {
-            if !["count", "from_hz", "to_hz", "spc", "mass"].contains(&key.as_str()) {
-                return Err(bad_argument(
-                    F,
-                    key,
-                    "one of count, from_hz, to_hz, spc, mass",
-                    "an unknown option",
-                ));
-            }
-        }
+        let o = Options::new(F, &opts, &["count", "from_hz", "to_hz", "spc", "mass"])?;
         let count = match opts.get("count") {
             None => None,
             Some(v) => match v.as_int() {
@@ -105,7 +85,7 @@ mod api {
         };
         let request = ModesRequest {
             count,
-            range_hz: (number(&opts, "from_hz", F)?, number(&opts, "to_hz", F)?),
+            range_hz: (o.number("from_hz")?, o.number("to_hz")?),
             assembly: AssemblyOptions { spc_set: spc, mass },
         };
         let loaded = m.read();

@@ -2,8 +2,8 @@
 //! here (design.md, "Units and frames"); the library works in radians.
 
 use super::error::{bad_argument, failed};
-use super::kinematics::number;
 use super::model::{LoadedModel, ModelHandle};
+use super::options::to_number as number;
 use super::Registry;
 use crate::kinematics::{JointInput, Kinematics, Posture};
 use rhai::plugin::*;
