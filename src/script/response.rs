@@ -10,7 +10,7 @@ use super::Registry;
 use crate::solve::periodic::{run_periodic as periodic, PeriodicOptions};
 use crate::solve::transient::{run_transient as transient, Damping, Response, TransientOptions};
 use rhai::plugin::*;
-use rhai::{Array, Map};
+use rhai::{Array, Dynamic, Map};
 use std::sync::Arc;
 
 /// A response as scripts hold it (shared, read-only).
@@ -78,30 +78,69 @@ impl Options<'_> {
         ))
     }
 
-    fn outputs(&self) -> Result<Vec<u32>, Box<EvalAltResult>> {
+    /// The `outputs` option: node ids or named points of the model's boom.toml, as
+    /// `(grid ids, names)`.
+    fn outputs(&self, m: &ModelHandle) -> Result<(Vec<u32>, Vec<String>), Box<EvalAltResult>> {
         let f = self.function;
+        let expected = "an array of node ids or named points (required)";
         let Some(a) = self
             .map
             .get("outputs")
             .and_then(|v| v.clone().try_cast::<Array>())
         else {
-            return Err(bad_argument(
-                f,
-                "outputs",
-                "an array of node ids (required)",
-                "another value",
-            ));
+            return Err(bad_argument(f, "outputs", expected, "another value"));
+        };
+        let model = m.read();
+        let named = |name: &str| -> Option<u32> {
+            model
+                .kinematics
+                .as_ref()
+                .and_then(|k| k.spec.points.get(name).copied())
         };
         a.iter()
             .map(|v| {
-                v.as_int()
-                    .ok()
-                    .and_then(|i| u32::try_from(i).ok())
-                    .or_else(|| v.clone().into_string().ok().and_then(|s| s.parse().ok()))
-                    .ok_or_else(|| bad_argument(f, "outputs", "node ids", v.type_name()))
+                if let Some(id) = v.as_int().ok().and_then(|i| u32::try_from(i).ok()) {
+                    return Ok((id, id.to_string()));
+                }
+                let name = v
+                    .clone()
+                    .into_string()
+                    .map_err(|_| bad_argument(f, "outputs", expected, v.type_name()))?;
+                named(&name)
+                    .or_else(|| name.parse().ok())
+                    .map(|id| (id, name.clone()))
+                    .ok_or_else(|| {
+                        bad_argument(
+                            f,
+                            "outputs",
+                            "node ids or points named in the boom.toml's [points]",
+                            format!("\"{name}\""),
+                        )
+                    })
             })
-            .collect()
+            .collect::<Result<Vec<_>, _>>()
+            .map(|pairs| pairs.into_iter().unzip())
     }
+}
+
+/// The grid id of a response output given as a name (`"tip"`) or an id.
+pub(super) fn output_of(
+    function: &str,
+    r: &Response,
+    point: &Dynamic,
+) -> Result<u32, Box<EvalAltResult>> {
+    let name = match point.as_int() {
+        Ok(i) => i.to_string(),
+        Err(_) => point.to_string(),
+    };
+    r.output(&name).ok_or_else(|| {
+        bad_argument(
+            function,
+            "point",
+            &format!("one of the response's outputs ({})", r.names.join(", ")),
+            &name,
+        )
+    })
 }
 
 fn direction(function: &str, dir: &str) -> Result<usize, Box<EvalAltResult>> {
@@ -127,29 +166,30 @@ mod api {
     ///
     /// Options: `modes` (from `run_modal`, required), `dt` and `duration` (s, required),
     /// `damping` (a ratio, an array of ratios per mode, or `#{ alpha, beta }` for Rayleigh,
-    /// required), `outputs` (node ids, required). The excitation's load points must be node ids.
+    /// required), `outputs` (node ids or named points of the boom.toml, required). The excitation's load points must be node ids.
     ///
     /// ```rhai
     /// let r = run_transient(m, exc, #{ modes: modes, dt: 0.01, duration: 120.0, damping: 0.02, outputs: [40001] });
     /// ```
     #[rhai_fn(return_raw)]
     pub fn run_transient(
-        _m: ModelHandle,
+        m: ModelHandle,
         exc: ExcitationHandle,
         opts: Map,
     ) -> Result<ResponseHandle, Box<EvalAltResult>> {
         const F: &str = "run_transient";
         let o = Options::new(F, &opts, &["modes", "dt", "duration", "damping", "outputs"])?;
         let modes = o.modes()?;
+        let (outputs, names) = o.outputs(&m)?;
         let options = TransientOptions {
             modes: None,
             dt: o.required("dt")?,
             duration: o.required("duration")?,
             damping: o.damping()?,
-            outputs: o.outputs()?,
+            outputs,
         };
         let r = transient(&modes.0, &exc.0, &options).map_err(|e| failed(F, e))?;
-        Ok(ResponseHandle(Arc::new(r)))
+        Ok(ResponseHandle(Arc::new(r.with_names(names))))
     }
 
     /// Exact periodic steady state of a pumping excitation: its Fourier harmonics through the
@@ -164,7 +204,7 @@ mod api {
     /// ```
     #[rhai_fn(return_raw)]
     pub fn run_periodic(
-        _m: ModelHandle,
+        m: ModelHandle,
         exc: ExcitationHandle,
         opts: Map,
     ) -> Result<ResponseHandle, Box<EvalAltResult>> {
@@ -181,35 +221,36 @@ mod api {
             ],
         )?;
         let modes = o.modes()?;
+        let (outputs, names) = o.outputs(&m)?;
         let options = PeriodicOptions {
             modes: None,
             damping: o.damping()?,
-            outputs: o.outputs()?,
+            outputs,
             periods: o.positive("periods", 5)?,
             samples_per_period: o.positive("samples_per_period", 200)?,
         };
         let r = periodic(&modes.0, &exc.0, &options).map_err(|e| failed(F, e))?;
-        Ok(ResponseHandle(Arc::new(r)))
+        Ok(ResponseHandle(Arc::new(r.with_names(names))))
     }
 
-    /// (max − min)/2 of the displacement at output `point` in direction "x", "y" or "z" (basic)
-    /// over the steady window: the last 5 pumping periods, or the whole record.
+    /// (max − min)/2 of the displacement at output `point` (a named point such as "tip", or a
+    /// node id) in direction "x", "y" or "z" (basic) over the steady window: the last 5 pumping
+    /// periods, or the whole record.
     ///
     /// ```rhai
-    /// let a = r.amplitude(40001, "y");
+    /// let a = r.amplitude("tip", "y");
     /// ```
     #[rhai_fn(pure, return_raw)]
     pub fn amplitude(
         r: &mut ResponseHandle,
-        point: rhai::INT,
+        point: Dynamic,
         dir: &str,
     ) -> Result<f64, Box<EvalAltResult>> {
         const F: &str = "amplitude";
         let d = direction(F, dir)?;
-        u32::try_from(point)
-            .ok()
-            .and_then(|p| r.0.amplitude(p, d))
-            .ok_or_else(|| bad_argument(F, "point", "one of the response's outputs", point))
+        let id = output_of(F, &r.0, &point)?;
+        r.0.amplitude(id, d)
+            .ok_or_else(|| bad_argument(F, "point", "an output with samples", point))
     }
 
     /// Writes the displacements as CSV, `t,<p>.ux,<p>.uy,<p>.uz` per output p (m, basic frame),

@@ -100,7 +100,7 @@ pub fn periodic(
         .collect::<Result<_, _>>()?;
     let period = 1.0 / f;
     let samples = options.periods * options.samples_per_period;
-    let mut response = Response::empty(&options.outputs, Some(period), samples + 1);
+    let mut response = Response::empty(&options.outputs, &basis, Some(period), samples + 1);
     for j in 0..=samples {
         let t = period * j as f64 / options.samples_per_period as f64;
         let (mut q, mut v, mut a) = (mean.clone(), vec![0.0; n], vec![0.0; n]);

@@ -219,6 +219,10 @@ pub struct Response {
     pub times: Vec<f64>,
     /// Output grid ids.
     pub points: Vec<u32>,
+    /// The name of each output as the user gave it (a named point such as `tip`, or the id).
+    pub names: Vec<String>,
+    /// Natural frequencies (Hz) of the modes in the response, lowest first.
+    pub natural_hz: Vec<f64>,
     /// Pumping period of the excitation, when known (sets the default steady window).
     pub period: Option<f64>,
     /// `displacement[point][direction][time]`.
@@ -231,7 +235,12 @@ pub struct Response {
 pub const STEADY_PERIODS: f64 = 5.0;
 
 impl Response {
-    pub(crate) fn empty(points: &[u32], period: Option<f64>, samples: usize) -> Self {
+    pub(crate) fn empty(
+        points: &[u32],
+        basis: &ModalBasis,
+        period: Option<f64>,
+        samples: usize,
+    ) -> Self {
         let series = || {
             points
                 .iter()
@@ -241,6 +250,12 @@ impl Response {
         Response {
             times: Vec::with_capacity(samples),
             points: points.to_vec(),
+            names: points.iter().map(u32::to_string).collect(),
+            natural_hz: basis
+                .omega
+                .iter()
+                .map(|w| w / (2.0 * std::f64::consts::PI))
+                .collect(),
             period,
             displacement: series(),
             velocity: series(),
@@ -261,6 +276,22 @@ impl Response {
                 }
             }
         }
+    }
+
+    /// Gives the outputs the names the user used for them (one per output).
+    pub fn with_names(mut self, names: Vec<String>) -> Self {
+        debug_assert_eq!(names.len(), self.points.len());
+        self.names = names;
+        self
+    }
+
+    /// The grid id of the output called `name` (its name or its id as text).
+    pub fn output(&self, name: &str) -> Option<u32> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.points[i])
+            .or_else(|| name.parse().ok().filter(|id| self.points.contains(id)))
     }
 
     /// The series of `quantity` at output `point`, direction 0..3 (X, Y, Z); `None` for an
@@ -303,7 +334,7 @@ impl Response {
     pub fn csv_text(&self, quantities: &[Quantity]) -> String {
         let mut out = String::from("t");
         for &q in quantities {
-            for p in &self.points {
+            for p in &self.names {
                 for d in ['x', 'y', 'z'] {
                     let _ = write!(out, ",{p}.{}{d}", q.prefix());
                 }
@@ -406,7 +437,7 @@ pub fn transient(
             })
             .collect()
     };
-    let mut response = Response::empty(&options.outputs, period, times.len());
+    let mut response = Response::empty(&options.outputs, &basis, period, times.len());
     let (mut q, mut v) = (vec![0.0; n], vec![0.0; n]);
     let mut p = basis.modal_forces(&forces(times[0]))?;
     response.push(times[0], &basis, &q, &v, &accel(&p, &q, &v));
