@@ -1,9 +1,9 @@
 //! boomdyn: vibration analysis of truck-mounted concrete pump booms.
 //!
-//! Layers, bottom up: [`model`] (pure data), [`io`] (bulk data, VTK), `fe` (element matrices and
-//! assembly), `solve` (modal and response solvers), [`kinematics`] (cylinder linkages),
-//! [`script`] (the Rhai engine), [`repl`] (the interactive session).
-//! assembly), `solve` (modal and response solvers), [`excitation`] (pumping loads of the pipe), [`script`] (the Rhai engine), [`repl`] (the interactive session).
+//! Layers, bottom up: [`model`] (pure data), [`io`] (bulk data, boom.toml, VTK), `fe` (element
+//! matrices and assembly), `solve` (modal and response solvers), [`kinematics`] (cylinder
+//! linkages, postures), [`excitation`] (pumping loads of the pipe), `generate` (parametric
+//! models), [`script`] (the Rhai engine), [`repl`] (the interactive session).
 
 pub mod excitation;
 pub mod fe;

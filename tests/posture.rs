@@ -281,7 +281,10 @@ fn scripts_load_boom_toml_and_move_the_model() {
         let bad = false;
         try {{ set_posture(m, #{{ relative: [95.0, 0.0] }}); }} catch (e) {{ bad = `${{e}}`.contains("boom1"); }}
         let after = posture(m);
-        named + [q.strokes[0], q.strokes[1], s.angle - q.relative[0], t.stroke, s.dl_dangle, bad, after.slew]
+        set_posture(m, #{{ slew: 10.0, joints: [#{{ stroke: 1.9 }}, #{{ absolute: q.absolute[1] }}] }});
+        let mixed = posture(m);
+        named + [q.strokes[0], q.strokes[1], s.angle - q.relative[0], t.stroke, s.dl_dangle, bad, after.slew,
+                 mixed.relative[1] - q.relative[1], q.cylinder_stiffness[0]]
         "#,
         deck.to_str().unwrap()
     );
@@ -304,6 +307,11 @@ fn scripts_load_boom_toml_and_move_the_model() {
         (f(13) - 10.0).abs() < 1e-12,
         "the failed posture left the model as it was"
     );
+    assert!(
+        f(14).abs() < 1e-9,
+        "mixed stroke + absolute gives the same joint 2"
+    );
+    assert!(f(15) > 1e6, "cylinder stiffness reported: {}", f(15));
 }
 
 #[test]
@@ -447,4 +455,155 @@ fn posture_svg_draws_the_boom_plane_with_angles_strokes_and_tip() {
     let reach = (tip.x * tip.x + tip.y * tip.y).sqrt();
     let label = format!("tip: height {:.3} m, reach {reach:.3} m, slew 30.0°", tip.z);
     assert!(svg.contains(&label), "missing {label}");
+}
+
+#[path = "fixtures/six_bar.rs"]
+mod six_bar;
+
+fn setup_six_bar(boom_toml: &str) -> Result<(Model, Kinematics), String> {
+    let mut model = bdf::read_text(Path::new("six_bar.bdf"), six_bar::DECK)
+        .expect("deck reads")
+        .model;
+    let file = Path::new("boom.toml");
+    let spec = BoomToml::parse(file, boom_toml).map_err(|e| e.to_string())?;
+    let kin = Kinematics::new(file, spec, &mut model).map_err(|e| e.to_string())?;
+    Ok((model, kin))
+}
+
+#[test]
+fn six_bar_link_and_rocker_bodies_follow_their_closure() {
+    let (mut model, mut kin) = setup_six_bar(six_bar::BOOM_TOML).unwrap();
+    let lengths = edge_lengths(&model);
+    let range = kin.linkage(0).unwrap().range().clone();
+    assert!(
+        range.max_angle - range.min_angle > 40f64.to_radians(),
+        "{range:?}"
+    );
+    for k in 0..=8 {
+        let theta = range.min_angle + (range.max_angle - range.min_angle) * k as f64 / 8.0;
+        kin.set_posture(&mut model, &posture(0.0, JointInput::Relative(vec![theta])))
+            .unwrap();
+        // Every pin closes: the link (turned about F) and the rocker (placed by G and I) were
+        // moved independently, so a wrong closure opens F, I or G.
+        for (a, b) in six_bar::PINS {
+            let gap = (pos(&model, a) - pos(&model, b)).norm();
+            assert!(gap < 1e-9, "θ = {theta}: pin {a}-{b} opens by {gap}");
+        }
+        let (d, h) = six_bar::CYLINDER;
+        let len = (pos(&model, d) - pos(&model, h)).norm();
+        let stroke = kin.linkage(0).unwrap().stroke(theta).unwrap();
+        assert!(
+            (len - stroke).abs() < 1e-9,
+            "θ = {theta}: |DH| {len} vs {stroke}"
+        );
+        for ((id, before), (_, after)) in lengths.iter().zip(edge_lengths(&model)) {
+            if *id < 900 {
+                assert!((after - before).abs() < 1e-9 * before, "element {id}");
+            }
+        }
+        // The tip turns about the hinge by θ.
+        let tip = pos(&model, 13);
+        let expected = Vector3::new(4.0 * theta.cos(), 0.0, 1.0 + 4.0 * theta.sin());
+        assert!((tip - expected).norm() < 1e-9, "{tip} vs {expected}");
+        // The drawn link and rocker end on the moved pins.
+        let pins = kin.six_bar_pins(0).unwrap();
+        for (p, node) in pins.iter().zip([21, 22, 31, 33]) {
+            assert!((p - pos(&model, node)).norm() < 1e-9, "pin at node {node}");
+        }
+    }
+    let svg = boomdyn::kinematics::picture::posture_svg(&model, &kin);
+    assert_eq!(svg.matches("class=\"link\"").count(), 1);
+}
+
+#[test]
+fn six_bar_bodies_are_checked_against_the_mesh() {
+    let moved_d = six_bar::BOOM_TOML.replace("D = [-2.0, 0.5]", "D = [-2.0, 0.45]");
+    let err = setup_six_bar(&moved_d).unwrap_err();
+    assert!(
+        err.contains("joints[0] (boom1).linkage") && err.contains("point D lies"),
+        "{err}"
+    );
+    let in_chain = six_bar::BOOM_TOML.replace("link_body = \"link1\"", "link_body = \"boom1\"");
+    let err = setup_six_bar(&in_chain).unwrap_err();
+    assert!(
+        err.contains("link_body") && err.contains("moved by another joint"),
+        "{err}"
+    );
+    let direct = BOOM_TOML.replace(
+        "name = \"boom1\"\nparent",
+        "name = \"boom1\"\nlink_body = \"boom2\"\nparent",
+    );
+    let file = Path::new("boom.toml");
+    let mut model = bdf::read_text(Path::new("three_body.bdf"), DECK)
+        .unwrap()
+        .model;
+    let err = Kinematics::new(file, BoomToml::parse(file, &direct).unwrap(), &mut model)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("only a six_bar linkage has one"), "{err}");
+}
+
+#[test]
+fn mixed_joint_inputs_equal_the_single_kind_they_stand_for() {
+    let (mut model, mut kin) = setup();
+    kin.set_posture(&mut model, &posture(10.0, rel([50.0, -20.0])))
+        .unwrap();
+    let stroke2 = kin.strokes()[1].unwrap();
+    let reference: Vec<_> = model.nodes.iter().map(|n| n.position).collect();
+    use boomdyn::kinematics::JointValue;
+    // Absolute 50° for boom 1, then boom 2 by its stroke; and relative then absolute 30°.
+    for joints in [
+        vec![
+            JointValue::Absolute(50f64.to_radians()),
+            JointValue::Stroke(stroke2),
+        ],
+        vec![
+            JointValue::Relative(50f64.to_radians()),
+            JointValue::Absolute(30f64.to_radians()),
+        ],
+    ] {
+        kin.set_posture(&mut model, &posture(10.0, JointInput::Mixed(joints)))
+            .unwrap();
+        for (n, r) in model.nodes.iter().zip(&reference) {
+            assert!((n.position - r).norm() < 1e-9, "node {}", n.id);
+        }
+    }
+    // Named mixed postures in boom.toml, and their check.
+    let toml = format!(
+        "{BOOM_TOML}\n[postures.mixed]\nslew = 10.0\njoints = [{{ absolute = 50.0 }}, {{ stroke = {stroke2} }}]\n"
+    );
+    let file = Path::new("boom.toml");
+    let mut model2 = bdf::read_text(Path::new("three_body.bdf"), DECK)
+        .unwrap()
+        .model;
+    let mut kin2 =
+        Kinematics::new(file, BoomToml::parse(file, &toml).unwrap(), &mut model2).unwrap();
+    let p = kin2.named("mixed").unwrap();
+    kin2.set_posture(&mut model2, &p).unwrap();
+    for (n, r) in model2.nodes.iter().zip(&reference) {
+        assert!((n.position - r).norm() < 1e-9, "node {}", n.id);
+    }
+    let bad = toml.replace("{ absolute = 50.0 }", "{ absolute = 50.0, relative = 3.0 }");
+    let err = Kinematics::new(file, BoomToml::parse(file, &bad).unwrap(), &mut model2)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("postures.mixed.joints[0]"), "{err}");
+}
+
+#[test]
+fn posture_reports_the_cylinder_stiffness_at_the_current_stroke() {
+    let (mut model, mut kin) = setup();
+    kin.set_posture(
+        &mut model,
+        &posture(0.0, JointInput::Strokes(vec![1.9, 1.6])),
+    )
+    .unwrap();
+    let k = kin.cylinder_stiffness(&model);
+    let pbush_k1 = |pid: u32| match &model.properties.get(pid).unwrap().kind {
+        boomdyn::model::PropertyKind::Bush(p) => p.k[0].unwrap(),
+        _ => panic!(),
+    };
+    // The report is the stiffness written into the cylinder's PBUSH at that posture.
+    assert!((k[0].unwrap() - pbush_k1(91)).abs() <= 1e-12 * pbush_k1(91));
+    assert!((k[1].unwrap() - pbush_k1(92)).abs() <= 1e-12 * pbush_k1(92));
 }

@@ -61,6 +61,10 @@ pub struct JointSpec {
     pub axis: [f64; 3],
     pub linkage: Option<LinkageSpec>,
     pub cylinder: Option<CylinderSpec>,
+    /// Six-bar only: the body of the link F–I, turned about F by the linkage's closure.
+    pub link_body: Option<String>,
+    /// Six-bar only: the body of the rocker G–I–H, placed by G and I of the closure.
+    pub rocker_body: Option<String>,
     pub min_deg: f64,
     pub max_deg: f64,
 }
@@ -144,7 +148,7 @@ pub struct PipeSpec {
     pub clamps: Vec<u32>,
 }
 
-/// A named posture: slew and one of the three ways of giving the joints.
+/// A named posture: slew and one of the four ways of giving the joints.
 #[derive(Debug, Clone, PartialEq, Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 pub struct PostureSpec {
@@ -153,6 +157,18 @@ pub struct PostureSpec {
     pub absolute: Option<Vec<f64>>,
     pub relative: Option<Vec<f64>>,
     pub strokes: Option<Vec<f64>>,
+    /// One entry per joint, each its own kind: `{ absolute = 60.0 }`, `{ relative = -20.0 }`
+    /// or `{ stroke = 2.1 }`.
+    pub joints: Option<Vec<JointValueSpec>>,
+}
+
+/// One joint of a mixed posture: exactly one of the three.
+#[derive(Debug, Clone, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct JointValueSpec {
+    pub absolute: Option<f64>,
+    pub relative: Option<f64>,
+    pub stroke: Option<f64>,
 }
 
 /// What is wrong with a boom.toml.
@@ -346,6 +362,35 @@ impl BoomToml {
             if nalgebra::Vector3::from(joint.axis).norm() == 0.0 {
                 return Err(invalid(key("axis"), "the pin axis is zero".into()));
             }
+            for (field, body) in [
+                ("link_body", &joint.link_body),
+                ("rocker_body", &joint.rocker_body),
+            ] {
+                let Some(body) = body else { continue };
+                if joint.linkage.as_ref().map(|l| l.kind.as_str()) != Some("six_bar") {
+                    return Err(invalid(key(field), "only a six_bar linkage has one".into()));
+                }
+                if self.body_index(body).is_none() {
+                    return Err(invalid(key(field), format!("unknown body `{body}`")));
+                }
+                let in_chain = self
+                    .joints
+                    .iter()
+                    .any(|o| &o.parent == body || &o.child == body)
+                    || self.slew.as_ref().and_then(|s| s.body.as_ref()) == Some(body);
+                let uses = self
+                    .joints
+                    .iter()
+                    .flat_map(|o| [&o.link_body, &o.rocker_body])
+                    .filter(|b| b.as_ref() == Some(body))
+                    .count();
+                if in_chain || uses > 1 {
+                    return Err(invalid(
+                        key(field),
+                        format!("body `{body}` is moved by another joint or linkage"),
+                    ));
+                }
+            }
             if let Some(c) = &joint.cylinder {
                 match model.elements.get(c.element).map(|e| &e.kind) {
                     Some(crate::model::ElementKind::Bush(b)) if b.gb.is_some() => {}
@@ -401,6 +446,7 @@ impl BoomToml {
             ]
             .into_iter()
             .filter_map(|(k, v)| v.as_ref().map(|v| (k, v.len())))
+            .chain(p.joints.as_ref().map(|v| ("joints", v.len())))
             .collect();
             match given.as_slice() {
                 [(_, len)] if *len == count => {}
@@ -413,8 +459,17 @@ impl BoomToml {
                 _ => {
                     return Err(invalid(
                         format!("postures.{name}"),
-                        "give exactly one of absolute, relative, strokes".into(),
+                        "give exactly one of absolute, relative, strokes, joints".into(),
                     ))
+                }
+            }
+            for (j, v) in p.joints.iter().flatten().enumerate() {
+                let kinds = [v.absolute, v.relative, v.stroke].iter().flatten().count();
+                if kinds != 1 {
+                    return Err(invalid(
+                        format!("postures.{name}.joints[{j}]"),
+                        "give exactly one of absolute, relative, stroke".into(),
+                    ));
                 }
             }
         }

@@ -281,11 +281,10 @@ impl Geometry {
 }
 
 impl SixBar {
-    /// H and dH/dθ, or None where circle(F, |FI|) and circle(G, |GI|) do not meet.
-    fn rocker_point(&self, rot: (f64, f64)) -> Option<(Point, Point)> {
+    /// G, dG/dθ and I at θ, or None where circle(F, |FI|) and circle(G, |GI|) do not meet.
+    fn pins(&self, rot: (f64, f64)) -> Option<(Point, Point, Point)> {
         let arm = rotate(self.g - self.e, rot);
         let g = self.e + arm;
-        let g_rate = perp(arm);
         let fg = g - self.f;
         let dist = fg.norm();
         let u = fg / dist;
@@ -297,6 +296,12 @@ impl SixBar {
             return None;
         }
         let i = self.f + u * along + perp(u) * (self.branch * off2.sqrt());
+        Some((g, perp(arm), i))
+    }
+
+    /// H and dH/dθ, or None where the link and the rocker do not meet.
+    fn rocker_point(&self, rot: (f64, f64)) -> Option<(Point, Point)> {
+        let (g, g_rate, i) = self.pins(rot)?;
         // I moves on its circle about F, (I−F)·İ = 0, and keeps |GI|, (I−G)·(İ−Ġ) = 0;
         // the 2×2 solve gives İ ∥ perp(I−F), with a nonzero determinant off the toggle.
         let p = i - self.f;
@@ -308,6 +313,18 @@ impl SixBar {
         let h_rate = g_rate + w_rate * self.h_along + perp(w_rate) * self.h_normal;
         Some((h, h_rate))
     }
+}
+
+/// The pins of a six-bar at one angle, in the joint plane: what moves the link (about F) and
+/// the rocker (G–I) as bodies of their own.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SixBarPose {
+    /// Link pivot on the parent (fixed).
+    pub f: Point,
+    /// Rocker pivot on the child.
+    pub g: Point,
+    /// Link–rocker pin.
+    pub i: Point,
 }
 
 /// Points closer than this (relative to the linkage's size) count as coinciding: their link has
@@ -428,6 +445,44 @@ impl Linkage {
         match self.geometry {
             Geometry::Direct { .. } => LinkageKind::Direct,
             Geometry::SixBar(_) => LinkageKind::SixBar,
+        }
+    }
+
+    /// The hinge E in the joint plane.
+    pub fn hinge(&self) -> Point {
+        match &self.geometry {
+            Geometry::Direct { e, .. } => *e,
+            Geometry::SixBar(s) => s.e,
+        }
+    }
+
+    /// The cylinder base D in the joint plane (on the parent).
+    pub fn base(&self) -> Point {
+        match &self.geometry {
+            Geometry::Direct { d, .. } => *d,
+            Geometry::SixBar(s) => s.d,
+        }
+    }
+
+    /// The cylinder head H at `angle` (radians), in the joint plane; None where the linkage
+    /// does not close.
+    pub fn head(&self, angle: f64) -> Option<Point> {
+        let rot = angle.sin_cos();
+        match &self.geometry {
+            Geometry::Direct { e, h, .. } => Some(e + rotate(h - e, rot)),
+            Geometry::SixBar(s) => s.rocker_point(rot).map(|(h, _)| h),
+        }
+    }
+
+    /// The pins F, G, I of a six-bar at `angle` (radians); None for a direct linkage or where
+    /// the linkage does not close.
+    pub fn six_bar_pose(&self, angle: f64) -> Option<SixBarPose> {
+        match &self.geometry {
+            Geometry::Direct { .. } => None,
+            Geometry::SixBar(s) => {
+                let (g, _, i) = s.pins(angle.sin_cos())?;
+                Some(SixBarPose { f: s.f, g, i })
+            }
         }
     }
 

@@ -13,5 +13,7 @@ pub mod picture;
 pub mod posture;
 
 pub use cylinder::{Cylinder, CylinderError, CylinderStiffness};
-pub use linkage::{Forward, Linkage, LinkageError, LinkageKind, LinkagePoints, Range, RangeEnd};
-pub use posture::{JointInput, Kinematics, Posture, PostureError, PostureState};
+pub use linkage::{
+    Forward, Linkage, LinkageError, LinkageKind, LinkagePoints, Range, RangeEnd, SixBarPose,
+};
+pub use posture::{JointInput, JointValue, Kinematics, Posture, PostureError, PostureState};

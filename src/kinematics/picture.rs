@@ -155,6 +155,20 @@ pub fn posture_svg(model: &Model, kin: &Kinematics) -> String {
             );
         }
     }
+    // Six-bar links F–I and rockers G–I–H.
+    for pins in (0..kin.joint_count()).filter_map(|j| kin.six_bar_pins(j)) {
+        let [f, i, g, h] = pins.map(|p| side(&p));
+        let path: Vec<String> = [f, i, g, h, i]
+            .iter()
+            .map(|(x, z)| format!("{x},{}", -z))
+            .collect();
+        let _ = writeln!(
+            s,
+            r##"<polyline class="link" points="{}" fill="none" stroke="#4f6228" stroke-width="{}"/>"##,
+            path.join(" "),
+            span / 250.0
+        );
+    }
     if let Some(t) = tip {
         let (reach, height) = side(&t);
         let _ = writeln!(

@@ -42,6 +42,32 @@ pub enum JointInput {
     Relative(Vec<f64>),
     /// Cylinder pin-to-pin lengths, through each joint's linkage.
     Strokes(Vec<f64>),
+    /// Each joint its own kind.
+    Mixed(Vec<JointValue>),
+}
+
+/// One joint of a posture. Angles in radians.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JointValue {
+    /// The boom's angle above the horizontal.
+    Absolute(f64),
+    /// The joint's relative angle θ.
+    Relative(f64),
+    /// The cylinder's pin-to-pin length.
+    Stroke(f64),
+}
+
+impl JointInput {
+    /// What is given, for messages, and the joints one by one.
+    fn values(&self) -> (&'static str, Vec<JointValue>) {
+        let each = |v: &[f64], f: fn(f64) -> JointValue| v.iter().map(|&x| f(x)).collect();
+        match self {
+            JointInput::Absolute(v) => ("absolute angles", each(v, JointValue::Absolute)),
+            JointInput::Relative(v) => ("relative angles", each(v, JointValue::Relative)),
+            JointInput::Strokes(v) => ("strokes", each(v, JointValue::Stroke)),
+            JointInput::Mixed(v) => ("joint values", v.clone()),
+        }
+    }
 }
 
 /// A posture: slew angle ψ (radians) and the joints.
@@ -96,9 +122,53 @@ struct Joint {
     axis: Unit<Vector3<f64>>,
     linkage: Option<Linkage>,
     cylinder: Option<(u32, Cylinder)>,
+    /// Six-bar link and rocker bodies, moved by the closure.
+    link: Option<usize>,
+    rocker: Option<usize>,
+    /// The joint plane in the parent's reference frame: unit x along the parent boom and z up
+    /// (z = x × pin axis), which map the linkage's 2-D points to the mesh.
+    plane_x: Vector3<f64>,
+    plane_z: Vector3<f64>,
     min: f64,
     max: f64,
     reference: f64,
+}
+
+impl Joint {
+    /// A point of the joint plane (parent frame, reference configuration) in the mesh.
+    fn in_mesh(&self, linkage: &Linkage, p: Vector2<f64>) -> Vector3<f64> {
+        let d = p - linkage.hinge();
+        self.hinge + self.plane_x * d.x + self.plane_z * d.y
+    }
+
+    /// A rotation by `angle` in the joint plane (x toward z) about mesh point `centre`.
+    fn turn(&self, angle: f64, centre: Vector3<f64>) -> Isometry3<f64> {
+        let raise = Unit::new_unchecked(-self.axis.into_inner());
+        Isometry3::rotation_wrt_point(
+            UnitQuaternion::from_axis_angle(&raise, angle),
+            Point3::from(centre),
+        )
+    }
+
+    /// The transforms, relative to the parent's, of the link and the rocker bodies at θ.
+    fn six_bar_transforms(&self, theta: f64) -> Option<(Isometry3<f64>, Isometry3<f64>)> {
+        let l = self.linkage.as_ref()?;
+        let (now, then) = (l.six_bar_pose(theta)?, l.six_bar_pose(self.reference)?);
+        let link = self.turn(
+            signed_angle(then.i - then.f, now.i - now.f),
+            self.in_mesh(l, now.f),
+        );
+        let g_then = self.in_mesh(l, then.g);
+        let shift = self.in_mesh(l, now.g) - g_then;
+        let rocker = Isometry3::translation(shift.x, shift.y, shift.z)
+            * self.turn(signed_angle(then.i - then.g, now.i - now.g), g_then);
+        Some((link, rocker))
+    }
+}
+
+/// The angle that turns 2-D vector `a` onto the direction of `b` (x toward z positive).
+fn signed_angle(a: Vector2<f64>, b: Vector2<f64>) -> f64 {
+    (a.x * b.y - a.y * b.x).atan2(a.dot(&b))
 }
 
 #[derive(Debug, Clone)]
@@ -289,6 +359,7 @@ impl Kinematics {
                 .nodes
                 .get(js.hinge[0])
                 .map_or(Vector3::zeros(), |n| n.position);
+            let body = |name: &Option<String>| name.as_deref().and_then(|n| spec.body_index(n));
             joints.push(Joint {
                 name: js.name.clone(),
                 parent,
@@ -297,6 +368,10 @@ impl Kinematics {
                 axis: unit(js.axis),
                 linkage,
                 cylinder,
+                link: body(&js.link_body),
+                rocker: body(&js.rocker_body),
+                plane_x: Vector3::x(),
+                plane_z: Vector3::z(),
                 min,
                 max,
                 reference: 0.0,
@@ -356,9 +431,49 @@ impl Kinematics {
                     .unwrap_or(hinge)
             });
             let x_child = toward - hinge;
-            let n = Unit::new_normalize(-joints[j].axis.into_inner());
-            joints[j].reference = angle_about(x_parent, x_child, &n);
+            let joint = &mut joints[j];
+            let n = Unit::new_normalize(-joint.axis.into_inner());
+            joint.reference = angle_about(x_parent, x_child, &n);
+            let y = joint.axis.into_inner();
+            joint.plane_x = (x_parent - y * x_parent.dot(&y)).normalize();
+            joint.plane_z = joint.plane_x.cross(&y);
             x_parent = x_child;
+        }
+        for (j, joint) in joints.iter().enumerate() {
+            if joint.link.is_none() && joint.rocker.is_none() {
+                continue;
+            }
+            let key = format!("joints[{j}] ({}).linkage", joint.name);
+            // The 2-D linkage must describe this mesh: its base D is the cylinder's base node.
+            let (Some(l), Some((eid, _))) = (&joint.linkage, &joint.cylinder) else {
+                return Err(invalid(
+                    file,
+                    key,
+                    "link and rocker bodies need the linkage and its cylinder",
+                ));
+            };
+            let base = match model.elements.get(*eid).map(|e| &e.kind) {
+                Some(ElementKind::Bush(b)) => model.nodes.get(b.ga).map(|n| n.position),
+                _ => None,
+            };
+            let d = joint.in_mesh(l, l.base());
+            if let Some(gap) = base
+                .map(|b| (b - d).norm())
+                .filter(|g| *g > 1e-6 * d.norm().max(1.0))
+            {
+                return Err(invalid(
+                    file,
+                    key,
+                    format!("point D lies {gap:e} from the base node (GA) of cylinder CBUSH {eid}: the joint-plane points do not match the mesh"),
+                ));
+            }
+            if joint.six_bar_transforms(joint.reference).is_none() {
+                return Err(invalid(
+                    file,
+                    key,
+                    "the six-bar does not close at the mesh's angle",
+                ));
+            }
         }
         // One copy of each CD system per body.
         let mut coord_owner = BTreeMap::new();
@@ -456,6 +571,36 @@ impl Kinematics {
             .collect()
     }
 
+    /// The pins F, I, G and H of joint `index`'s six-bar at the current posture, in the mesh
+    /// (for drawing the link F–I and the rocker G–I–H); None for a direct linkage.
+    pub fn six_bar_pins(&self, index: usize) -> Option<[Vector3<f64>; 4]> {
+        let j = self.joints.get(index)?;
+        let l = j.linkage.as_ref()?;
+        let theta = *self.state.relative.get(index)?;
+        let pose = l.six_bar_pose(theta)?;
+        let h = l.head(theta)?;
+        let parent = self.transforms(self.state.slew, &self.state.relative)[j.parent];
+        Some([pose.f, pose.i, pose.g, h].map(|p| (parent * Point3::from(j.in_mesh(l, p))).coords))
+    }
+
+    /// The axial stiffness (oil columns in series with the rod) of each joint's cylinder at its
+    /// current length in `model`; None for a joint without a cylinder, or one whose CBUSH is
+    /// outside the cylinder's stroke.
+    pub fn cylinder_stiffness(&self, model: &Model) -> Vec<Option<f64>> {
+        self.joints
+            .iter()
+            .map(|j| {
+                let (eid, cyl) = j.cylinder.as_ref()?;
+                let ElementKind::Bush(b) = &model.elements.get(*eid)?.kind else {
+                    return None;
+                };
+                let at = |n: u32| model.nodes.get(n).map(|n| n.position);
+                let length = (at(b.ga)? - at(b.gb?)?).norm();
+                cyl.stiffness(length).ok().map(|k| k.total)
+            })
+            .collect()
+    }
+
     /// The named posture of boom.toml (degrees there), in radians.
     pub fn named(&self, name: &str) -> Result<Posture, PostureError> {
         let p = self
@@ -477,7 +622,18 @@ impl Kinematics {
             (Some(a), _, _) => JointInput::Absolute(rad(a)),
             (_, Some(r), _) => JointInput::Relative(rad(r)),
             (_, _, Some(s)) => JointInput::Strokes(s.clone()),
-            _ => JointInput::Relative(self.joints.iter().map(|j| j.reference).collect()),
+            _ => match &p.joints {
+                Some(v) => JointInput::Mixed(
+                    v.iter()
+                        .map(|j| match (j.absolute, j.relative, j.stroke) {
+                            (Some(a), _, _) => JointValue::Absolute(a.to_radians()),
+                            (_, Some(r), _) => JointValue::Relative(r.to_radians()),
+                            (_, _, s) => JointValue::Stroke(s.unwrap_or(f64::NAN)),
+                        })
+                        .collect(),
+                ),
+                None => JointInput::Relative(self.joints.iter().map(|j| j.reference).collect()),
+            },
         };
         Ok(Posture {
             slew: p.slew.to_radians(),
@@ -487,11 +643,7 @@ impl Kinematics {
 
     /// The relative angles of `posture`, checked against the joint ranges.
     pub fn relative_angles(&self, posture: &Posture) -> Result<Vec<f64>, PostureError> {
-        let (what, values) = match &posture.joints {
-            JointInput::Absolute(v) => ("absolute angles", v),
-            JointInput::Relative(v) => ("relative angles", v),
-            JointInput::Strokes(v) => ("strokes", v),
-        };
+        let (what, values) = posture.joints.values();
         if values.len() != self.joints.len() {
             return Err(PostureError::WrongCount {
                 what,
@@ -501,22 +653,19 @@ impl Kinematics {
         }
         let mut relative = Vec::with_capacity(values.len());
         let mut previous = 0.0;
-        for (j, &v) in self.joints.iter().zip(values) {
-            let theta = match &posture.joints {
-                JointInput::Absolute(_) => {
-                    let t = v - previous;
-                    previous = v;
-                    t
-                }
-                JointInput::Relative(_) => v,
-                JointInput::Strokes(_) => j
+        for (j, v) in self.joints.iter().zip(values) {
+            let theta = match v {
+                JointValue::Absolute(a) => a - previous,
+                JointValue::Relative(t) => t,
+                JointValue::Stroke(l) => j
                     .linkage
                     .as_ref()
                     .ok_or_else(|| PostureError::NoLinkage {
                         joint: j.name.clone(),
                     })?
-                    .angle(v)?,
+                    .angle(l)?,
             };
+            previous += theta;
             if !(theta >= j.min - 1e-12 && theta <= j.max + 1e-12) {
                 return Err(PostureError::AngleOutOfRange {
                     joint: j.name.clone(),
@@ -715,12 +864,16 @@ impl Kinematics {
             }
         }
         for (j, &theta) in self.joints.iter().zip(relative) {
-            let raise = Unit::new_unchecked(-j.axis.into_inner());
-            let own = Isometry3::rotation_wrt_point(
-                UnitQuaternion::from_axis_angle(&raise, theta - j.reference),
-                Point3::from(j.hinge),
-            );
-            t[j.child] = t[j.parent] * own;
+            t[j.child] = t[j.parent] * j.turn(theta - j.reference, j.hinge);
+            // Checked to close over the joint's range when the posture was validated.
+            if let Some((link, rocker)) = j.six_bar_transforms(theta) {
+                if let Some(b) = j.link {
+                    t[b] = t[j.parent] * link;
+                }
+                if let Some(b) = j.rocker {
+                    t[b] = t[j.parent] * rocker;
+                }
+            }
         }
         t
     }

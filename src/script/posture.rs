@@ -5,7 +5,7 @@ use super::error::{bad_argument, failed};
 use super::model::{LoadedModel, ModelHandle};
 use super::options::to_number as number;
 use super::Registry;
-use crate::kinematics::{JointInput, Kinematics, Posture};
+use crate::kinematics::{JointInput, JointValue, Kinematics, Posture};
 use rhai::plugin::*;
 use rhai::{Array, Dynamic, Map, FLOAT, INT};
 
@@ -36,6 +36,34 @@ fn numbers(function: &str, key: &str, value: &Dynamic) -> Result<Vec<f64>, Box<E
         .ok_or_else(|| bad_argument(function, key, "an array of numbers", value))
 }
 
+/// `joints: [#{ absolute: 60.0 }, #{ stroke: 2.1 }, #{ relative: -20.0 }]`: each joint its
+/// own kind (angles in degrees).
+fn joint_values(value: &Dynamic) -> Result<Vec<JointValue>, Box<EvalAltResult>> {
+    const F: &str = "set_posture";
+    let expected =
+        "an array of maps, each one of #{ absolute: deg }, #{ relative: deg }, #{ stroke: length }";
+    let list = value
+        .read_lock::<Array>()
+        .ok_or_else(|| bad_argument(F, "joints", expected, value))?;
+    list.iter()
+        .map(|entry| {
+            let map = entry
+                .read_lock::<Map>()
+                .ok_or_else(|| bad_argument(F, "joints", expected, entry))?;
+            let single = match (map.len(), map.iter().next()) {
+                (1, Some((k, v))) => number(v).map(|x| (k.as_str(), x)),
+                _ => None,
+            };
+            match single {
+                Some(("absolute", a)) => Ok(JointValue::Absolute(a.to_radians())),
+                Some(("relative", r)) => Ok(JointValue::Relative(r.to_radians())),
+                Some(("stroke", l)) => Ok(JointValue::Stroke(l)),
+                _ => Err(bad_argument(F, "joints", expected, entry)),
+            }
+        })
+        .collect()
+}
+
 fn posture_from_map(spec: &Map) -> Result<Posture, Box<EvalAltResult>> {
     const F: &str = "set_posture";
     let mut slew = 0.0;
@@ -60,20 +88,25 @@ fn posture_from_map(spec: &Map) -> Result<Posture, Box<EvalAltResult>> {
                     .collect(),
             ),
             "strokes" => JointInput::Strokes(numbers(F, key, value)?),
+            "joints" => JointInput::Mixed(joint_values(value)?),
             other => {
                 return Err(bad_argument(
                     F,
                     other,
-                    "one of slew, absolute, relative, strokes",
+                    "one of slew, absolute, relative, strokes, joints",
                     "an unknown key",
                 ))
             }
         };
         if joints.replace(input).is_some() {
-            return Err(failed(F, "give only one of absolute, relative, strokes"));
+            return Err(failed(
+                F,
+                "give only one of absolute, relative, strokes, joints",
+            ));
         }
     }
-    let joints = joints.ok_or_else(|| failed(F, "give one of absolute, relative, strokes"))?;
+    let joints =
+        joints.ok_or_else(|| failed(F, "give one of absolute, relative, strokes, joints"))?;
     Ok(Posture {
         slew: slew.to_radians(),
         joints,
@@ -153,12 +186,16 @@ mod api {
 
     /// Moves the model to a posture given as a map: `slew` (degrees about +Z, default 0) and
     /// exactly one of `absolute` (boom angles above the horizontal, degrees), `relative` (joint
-    /// angles, degrees) or `strokes` (cylinder pin-to-pin lengths), one value per joint.
-    /// Always starts from the reference configuration; on error the model is unchanged.
+    /// angles, degrees), `strokes` (cylinder pin-to-pin lengths), one value per joint, or
+    /// `joints` (one map per joint, each its own kind: `#{ absolute: deg }`,
+    /// `#{ relative: deg }` or `#{ stroke: length }`; an absolute angle is taken from the angle
+    /// of the boom before it, however that one was given). Always starts from the reference
+    /// configuration; on error the model is unchanged.
     ///
     /// ```rhai
     /// set_posture(m, #{ slew: 87.0, absolute: [60.0, 10.0, -20.0, -45.0, -80.0] });
     /// set_posture(m, #{ strokes: [1.9, 2.1, 1.8, 1.7, 1.6] });
+    /// set_posture(m, #{ joints: [#{ absolute: 60.0 }, #{ stroke: 2.1 }, #{ relative: -20.0 }] });
     /// ```
     #[rhai_fn(name = "set_posture", return_raw)]
     pub fn set_posture_map(m: ModelHandle, spec: Map) -> Result<(), Box<EvalAltResult>> {
@@ -166,8 +203,10 @@ mod api {
     }
 
     /// The current posture as a map: `slew` (degrees), `absolute` and `relative` (degrees, per
-    /// joint), `strokes` (per joint; `()` for a joint without linkage) and `tip` ([x, y, z] of
-    /// `[points] tip`, if boom.toml names one).
+    /// joint), `strokes` (per joint; `()` for a joint without linkage), `cylinder_stiffness`
+    /// (axial, N/m in SI models: oil columns in series with the rod at the current length;
+    /// `()` for a joint without cylinder) and `tip` ([x, y, z] of `[points] tip`, if boom.toml
+    /// names one).
     ///
     /// ```rhai
     /// let p = posture(m);
@@ -188,6 +227,12 @@ mod api {
             .map(|s| s.map_or(Dynamic::UNIT, Dynamic::from_float))
             .collect();
         out.insert("strokes".into(), strokes.into());
+        let stiffness: Array = kin
+            .cylinder_stiffness(&loaded.model)
+            .into_iter()
+            .map(|k| k.map_or(Dynamic::UNIT, Dynamic::from_float))
+            .collect();
+        out.insert("cylinder_stiffness".into(), stiffness.into());
         if let Some(p) = kin
             .spec
             .points
