@@ -3,7 +3,7 @@
 
 use super::element_data::contribution;
 use super::MassKind;
-use crate::model::Model;
+use crate::model::{Element, Model};
 use nalgebra::{Matrix3, Matrix6, SMatrix, Vector3};
 
 /// Mass per translational direction, centre of gravity, and the 6×6 rigid-body mass about the
@@ -38,13 +38,24 @@ fn rigid_row(x: &Vector3<f64>, k: usize) -> SMatrix<f64, 1, 6> {
 /// Mass properties of `model` with its own mass formulation; elements whose data is refused
 /// by the element routines are skipped (the assembly reports them).
 pub fn mass_properties(model: &Model) -> MassProperties {
+    mass_properties_of(model, |_| true)
+}
+
+/// Mass properties of the elements (structural and mass) for which `include` holds: a body of
+/// the mechanism, for instance.
+pub fn mass_properties_of(model: &Model, include: impl Fn(&Element) -> bool) -> MassProperties {
     let kind = if model.coupled_mass() {
         MassKind::Coupled
     } else {
         MassKind::Lumped
     };
     let mut mr = Matrix6::zeros();
-    for e in model.elements.iter().chain(&model.masses) {
+    for e in model
+        .elements
+        .iter()
+        .chain(&model.masses)
+        .filter(|e| include(e))
+    {
         let Ok(Some(c)) = contribution(model, e, kind) else {
             continue;
         };
@@ -90,7 +101,7 @@ pub fn mass_properties(model: &Model) -> MassProperties {
 mod tests {
     use super::*;
     use crate::model::element::Conm2;
-    use crate::model::{Element, ElementKind, Node};
+    use crate::model::{ElementKind, Node};
 
     #[test]
     fn point_masses_give_total_and_centre_of_gravity() {

@@ -557,6 +557,34 @@ impl Kinematics {
         self.joints.get(index)?.linkage.as_ref()
     }
 
+    /// The body (index in boom.toml order) node `node` belongs to.
+    pub fn body_of(&self, node: u32) -> Option<usize> {
+        self.bodies.body_of.get(&node).copied()
+    }
+
+    /// Number of bodies.
+    pub fn body_count(&self) -> usize {
+        self.bodies.nodes.len()
+    }
+
+    /// Parent and child body of joint `index`.
+    pub fn joint_bodies(&self, index: usize) -> Option<(usize, usize)> {
+        self.joints.get(index).map(|j| (j.parent, j.child))
+    }
+
+    /// Hinge point and unit pin axis of joint `index` in the reference configuration.
+    pub fn joint_axis(&self, index: usize) -> Option<(Vector3<f64>, Vector3<f64>)> {
+        self.joints
+            .get(index)
+            .map(|j| (j.hinge, j.axis.into_inner()))
+    }
+
+    /// The rigid transform of every body from the reference configuration to the posture of
+    /// slew `slew` and relative angles `relative` (radians), without checking ranges.
+    pub fn body_transforms(&self, slew: f64, relative: &[f64]) -> Vec<Isometry3<f64>> {
+        self.transforms(slew, relative)
+    }
+
     /// The current posture.
     pub fn state(&self) -> &PostureState {
         &self.state

@@ -39,6 +39,7 @@ mod json;
 mod kinematics;
 pub mod modal;
 pub mod model;
+pub mod motion;
 mod options;
 mod posture;
 pub mod response;
@@ -67,6 +68,7 @@ pub fn new_engine(cancel: Arc<AtomicBool>) -> Engine {
     json::register(&mut registry);
     modal::register(&mut registry);
     response::register(&mut registry);
+    motion::register(&mut registry);
     let mut engine = registry.finish();
     apply_limits(&mut engine);
     // Undefined variables fail when the script is compiled, not after an hour of solving.

@@ -2,6 +2,7 @@
 //! option is an error rather than silently ignored.
 
 use super::error::bad_argument;
+use super::model::ModelHandle;
 use rhai::{Array, Dynamic, EvalAltResult, Map};
 
 /// A map of options read by one function: typed getters, and unknown keys rejected so that a
@@ -72,6 +73,47 @@ impl<'a> Options<'a> {
                 _ => Err(self.wrong(key, "a positive integer", v)),
             },
         }
+    }
+
+    /// The `outputs` option: node ids or named points of the model's boom.toml, as
+    /// `(grid ids, names)`.
+    pub(super) fn named_outputs(
+        &self,
+        m: &ModelHandle,
+    ) -> Result<(Vec<u32>, Vec<String>), Box<EvalAltResult>> {
+        let expected = "an array of node ids or named points (required)";
+        let Some(a) = self.array("outputs")? else {
+            return Err(bad_argument(self.function, "outputs", expected, "nothing"));
+        };
+        let model = m.read();
+        let named = |name: &str| -> Option<u32> {
+            model
+                .kinematics
+                .as_ref()
+                .and_then(|k| k.spec.points.get(name).copied())
+        };
+        a.iter()
+            .map(|v| {
+                if let Some(id) = v.as_int().ok().and_then(|i| u32::try_from(i).ok()) {
+                    return Ok((id, id.to_string()));
+                }
+                let name = v
+                    .clone()
+                    .into_string()
+                    .map_err(|_| self.wrong("outputs", expected, v))?;
+                named(&name)
+                    .or_else(|| name.parse().ok())
+                    .map(|id| (id, name.clone()))
+                    .ok_or_else(|| {
+                        self.wrong(
+                            "outputs",
+                            "node ids or points named in the boom.toml's [points]",
+                            v,
+                        )
+                    })
+            })
+            .collect::<Result<Vec<_>, _>>()
+            .map(|pairs| pairs.into_iter().unzip())
     }
 
     pub(super) fn wrong(&self, key: &str, expected: &str, got: &Dynamic) -> Box<EvalAltResult> {
