@@ -31,7 +31,7 @@ use faer::{Accum, Mat, MatRef, Side};
 
 use super::error::ModalError;
 use super::factor::ShiftedFactor;
-use super::ortho::{orthonormalize, Mass};
+use super::ortho::{orthonormalize, Basis, Mass};
 
 /// θ ratio from which converged leading Ritz values are locked at once
 /// followed by a fresh restart (see [`BlockLanczos::converge`]).
@@ -95,9 +95,13 @@ pub(crate) struct BlockLanczos<'a> {
     block: usize,
     tol: f64,
     locked: Mat<f64>,
+    /// M · locked.
+    locked_mass: Mat<f64>,
     purified: Mat<f64>,
     locked_theta: Vec<f64>,
     basis: Mat<f64>,
+    /// M · basis (the first `dim` columns are valid).
+    basis_mass: Mat<f64>,
     dim: usize,
     t: Mat<f64>,
     next: Mat<f64>,
@@ -119,9 +123,11 @@ impl<'a> BlockLanczos<'a> {
             block: block.max(1),
             tol,
             locked: Mat::zeros(n, 0),
+            locked_mass: Mat::zeros(n, 0),
             purified: Mat::zeros(n, 0),
             locked_theta: vec![],
             basis: Mat::zeros(n, 0),
+            basis_mass: Mat::zeros(n, 0),
             dim: 0,
             t: Mat::zeros(0, 0),
             next: Mat::zeros(n, 0),
@@ -172,16 +178,12 @@ impl<'a> BlockLanczos<'a> {
     /// `extra`. Applying `A` puts the vectors into the range of `A` (no
     /// components in massless directions). Fewer columns come back when the
     /// space is exhausted.
-    fn random_block(
-        &mut self,
-        cols: usize,
-        extra: Option<MatRef<'_, f64>>,
-    ) -> (Mat<f64>, Mat<f64>) {
+    fn random_block(&mut self, cols: usize, extra: Option<Basis<'_>>) -> (Mat<f64>, Mat<f64>) {
         let n = self.n();
         let z = Mat::from_fn(n, cols, |_, _| self.rng.uniform());
         let mz = self.op.mass.apply(z.as_ref());
         let w = self.op.solve(mz.as_ref());
-        let mut bases = vec![self.locked.as_ref(), self.basis.get(.., ..self.dim)];
+        let mut bases = vec![self.locked_basis(), self.current_basis(self.dim)];
         if let Some(e) = extra {
             bases.push(e);
         }
@@ -198,14 +200,32 @@ impl<'a> BlockLanczos<'a> {
         want.div_ceil(p) * p
     }
 
+    /// The locked modes with their M-images.
+    fn locked_basis(&self) -> Basis<'_> {
+        Basis {
+            v: self.locked.as_ref(),
+            mv: self.locked_mass.as_ref(),
+        }
+    }
+
+    /// The first `cols` basis vectors with their M-images.
+    fn current_basis(&self, cols: usize) -> Basis<'_> {
+        Basis {
+            v: self.basis.get(.., ..cols),
+            mv: self.basis_mass.get(.., ..cols),
+        }
+    }
+
     fn ensure_storage(&mut self, cols: usize) {
         if self.basis.ncols() < cols {
             let n = self.n();
-            let mut basis = Mat::zeros(n, cols);
-            basis
-                .get_mut(.., ..self.dim)
-                .copy_from(self.basis.get(.., ..self.dim));
-            self.basis = basis;
+            for store in [&mut self.basis, &mut self.basis_mass] {
+                let mut grown = Mat::zeros(n, cols);
+                grown
+                    .get_mut(.., ..self.dim)
+                    .copy_from(store.get(.., ..self.dim));
+                *store = grown;
+            }
             let mut t = Mat::zeros(cols, cols);
             t.get_mut(..self.dim, ..self.dim)
                 .copy_from(self.t.get(..self.dim, ..self.dim));
@@ -221,10 +241,13 @@ impl<'a> BlockLanczos<'a> {
         let j = self.dim;
         self.ensure_storage(j + pc);
         self.basis.get_mut(.., j..j + pc).copy_from(&self.next);
+        self.basis_mass
+            .get_mut(.., j..j + pc)
+            .copy_from(&self.next_mass);
         let w = self.op.solve(self.next_mass.as_ref());
         let o = orthonormalize(
             w,
-            &[self.locked.as_ref(), self.basis.get(.., ..j + pc)],
+            &[self.locked_basis(), self.current_basis(j + pc)],
             self.op.mass,
         );
         // the coefficients against the locked modes are dropped: that is the deflation
@@ -247,7 +270,13 @@ impl<'a> BlockLanczos<'a> {
         let (mut q, mut mq, mut coupling) = (o.q, o.mq, o.r);
         let missing = self.block.saturating_sub(q.ncols());
         if missing > 0 {
-            let (qr, mqr) = self.random_block(missing, Some(q.as_ref()));
+            let (qr, mqr) = self.random_block(
+                missing,
+                Some(Basis {
+                    v: q.as_ref(),
+                    mv: mq.as_ref(),
+                }),
+            );
             q = concat(q.as_ref(), qr.as_ref());
             mq = concat(mq.as_ref(), mqr.as_ref());
             let mut padded = Mat::zeros(q.ncols(), pc);
@@ -297,10 +326,14 @@ impl<'a> BlockLanczos<'a> {
     fn lock_and_compress(&mut self, ritz: &Ritz, lock: &[usize], keep: &[usize]) {
         let (n, d, par) = (self.n(), self.dim, self.op.mass.par);
         let v = self.basis.get(.., ..d);
+        let mv = self.basis_mass.get(.., ..d);
         if !lock.is_empty() {
             let s = Mat::from_fn(d, lock.len(), |i, c| ritz.vectors[(i, lock[c])]);
             let mut y = Mat::zeros(n, lock.len());
             matmul(y.as_mut(), Accum::Replace, v, s.as_ref(), 1.0, par);
+            let mut my = Mat::zeros(n, lock.len());
+            matmul(my.as_mut(), Accum::Replace, mv, s.as_ref(), 1.0, par);
+            self.locked_mass = concat(self.locked_mass.as_ref(), my.as_ref());
             let mut yp = y.clone();
             if self.next.ncols() > 0 && self.last_block > 0 {
                 // Ay = θy + Q B Eᵀs  =>  purified x = Ay/θ = y + Q (B Eᵀs)/θ
@@ -324,11 +357,15 @@ impl<'a> BlockLanczos<'a> {
                 .extend(lock.iter().map(|&l| ritz.theta[l]));
         }
         let s = Mat::from_fn(d, keep.len(), |i, c| ritz.vectors[(i, keep[c])]);
-        let mut kept = Mat::zeros(n, keep.len());
+        let (mut kept, mut kept_mass) = (Mat::zeros(n, keep.len()), Mat::zeros(n, keep.len()));
         if !keep.is_empty() {
             matmul(kept.as_mut(), Accum::Replace, v, s.as_ref(), 1.0, par);
+            matmul(kept_mass.as_mut(), Accum::Replace, mv, s.as_ref(), 1.0, par);
         }
         self.basis.get_mut(.., ..keep.len()).copy_from(&kept);
+        self.basis_mass
+            .get_mut(.., ..keep.len())
+            .copy_from(&kept_mass);
         self.dim = keep.len();
         let d = self.dim;
         self.t.get_mut(..d, ..d).fill(0.0);
@@ -430,7 +467,7 @@ impl<'a> BlockLanczos<'a> {
                 }
                 let start = self.basis.get(.., ..self.dim).to_owned();
                 self.dim = 0;
-                let o = orthonormalize(start, &[self.locked.as_ref()], self.op.mass);
+                let o = orthonormalize(start, &[self.locked_basis()], self.op.mass);
                 self.next = o.q;
                 self.next_mass = o.mq;
                 self.restarts += 1;

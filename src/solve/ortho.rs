@@ -36,6 +36,14 @@ impl Mass<'_> {
     }
 }
 
+/// M-orthonormal columns `v` with their image `mv = M v`, so that the projections of
+/// [`orthonormalize`] can update `M w` without another product with M.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Basis<'a> {
+    pub v: MatRef<'a, f64>,
+    pub mv: MatRef<'a, f64>,
+}
+
 /// Result of [`orthonormalize`]: `w = Σ_b bases[b]·coef[b] + q·r` with
 /// `qᵀMq = I` and `q` M-orthogonal to every basis.
 #[derive(Debug)]
@@ -51,38 +59,34 @@ pub(crate) struct Orthonormalized {
 /// once more against the bases to remove what SVQB's scaling amplified.
 /// Directions whose M-norm falls below `DROP` times their original norm are
 /// dropped (`q` may have fewer columns than `w`).
+///
+/// Products with M: `M w` before the first pass and after it (the first pass
+/// removes most of `w`, and an updated `M w` would keep the rounding of the
+/// larger original); the second pass and the clean-up remove only rounding-level
+/// components, so `M w` is updated there from the bases' images.
 pub(crate) fn orthonormalize(
     mut w: Mat<f64>,
-    bases: &[MatRef<'_, f64>],
+    bases: &[Basis<'_>],
     mass: Mass<'_>,
 ) -> Orthonormalized {
     let par = mass.par;
     let mut mw = mass.apply(w.as_ref());
     let before = column_m_norms(w.as_ref(), mw.as_ref());
-    let mut coef: Vec<Mat<f64>> = bases
-        .iter()
-        .map(|b| Mat::zeros(b.ncols(), w.ncols()))
-        .collect();
-    for pass in 0..2 {
-        if pass > 0 {
-            mw = mass.apply(w.as_ref());
-        }
-        for (c, h) in coef
-            .iter_mut()
-            .zip(project_out(&mut w, mw.as_ref(), bases, par))
-        {
-            *c += h;
-        }
-    }
+    let mut coef = project_out(&mut w, mw.as_ref(), bases, par);
     mw = mass.apply(w.as_ref());
-    let (mut q, mq, r1) = svqb(w.as_ref(), mw.as_ref(), &before, par);
+    let second = project_out(&mut w, mw.as_ref(), bases, par);
+    update_image(&mut mw, bases, &second, par);
+    for (c, h) in coef.iter_mut().zip(second) {
+        *c += h;
+    }
+    let (mut q, mut mq, r1) = svqb(w.as_ref(), mw.as_ref(), &before, par);
     // clean-up pass: SVQB divides by the block's singular values, which
     // amplifies the (tiny) components left along the bases
     let h = project_out(&mut q, mq.as_ref(), bases, par);
+    update_image(&mut mq, bases, &h, par);
     for (c, h) in coef.iter_mut().zip(h) {
         matmul(c.as_mut(), Accum::Add, h.as_ref(), r1.as_ref(), 1.0, par);
     }
-    let mq = mass.apply(q.as_ref());
     let ones = vec![1.0; q.ncols()];
     let (q, mq, r2) = svqb(q.as_ref(), mq.as_ref(), &ones, par);
     let r = &r2 * &r1;
@@ -93,25 +97,34 @@ pub(crate) fn orthonormalize(
 fn project_out(
     w: &mut Mat<f64>,
     mw: MatRef<'_, f64>,
-    bases: &[MatRef<'_, f64>],
+    bases: &[Basis<'_>],
     par: Par,
 ) -> Vec<Mat<f64>> {
     let h: Vec<Mat<f64>> = bases
         .iter()
         .map(|b| {
-            let mut h = Mat::zeros(b.ncols(), mw.ncols());
-            if b.ncols() > 0 {
-                matmul(h.as_mut(), Accum::Replace, b.transpose(), mw, 1.0, par);
+            let mut h = Mat::zeros(b.v.ncols(), mw.ncols());
+            if b.v.ncols() > 0 {
+                matmul(h.as_mut(), Accum::Replace, b.v.transpose(), mw, 1.0, par);
             }
             h
         })
         .collect();
     for (b, h) in bases.iter().zip(&h) {
-        if b.ncols() > 0 {
-            matmul(w.as_mut(), Accum::Add, *b, h.as_ref(), -1.0, par);
+        if b.v.ncols() > 0 {
+            matmul(w.as_mut(), Accum::Add, b.v, h.as_ref(), -1.0, par);
         }
     }
     h
+}
+
+/// `M w ← M w − Σ (M b) h_b`: the image of a [`project_out`] step.
+fn update_image(mw: &mut Mat<f64>, bases: &[Basis<'_>], h: &[Mat<f64>], par: Par) {
+    for (b, h) in bases.iter().zip(h) {
+        if b.v.ncols() > 0 {
+            matmul(mw.as_mut(), Accum::Add, b.mv, h.as_ref(), -1.0, par);
+        }
+    }
 }
 
 fn column_m_norms(w: MatRef<'_, f64>, mw: MatRef<'_, f64>) -> Vec<f64> {
@@ -193,6 +206,10 @@ mod tests {
         };
         let basis0 = Mat::from_fn(n, 4, |i, j| ((i * 7 + j * 13) % 11) as f64 - 5.0);
         let b = orthonormalize(basis0, &[], mass);
+        let base = Basis {
+            v: b.q.as_ref(),
+            mv: b.mq.as_ref(),
+        };
         assert_eq!(b.q.ncols(), 4);
         // block with a column that is a combination of the basis and one duplicate
         let mut w = Mat::from_fn(n, 3, |i, j| ((i * 3 + j * 5) % 7) as f64 + 0.1 * i as f64);
@@ -200,7 +217,9 @@ mod tests {
             w[(i, 1)] = b.q[(i, 0)] - 2.0 * b.q[(i, 2)];
             w[(i, 2)] = 3.0 * w[(i, 0)];
         }
-        let o = orthonormalize(w.clone(), &[b.q.as_ref()], mass);
+        let o = orthonormalize(w.clone(), &[base], mass);
+        // the returned image is M q
+        assert!((&o.mq - mass.apply(o.q.as_ref())).norm_max() < 1e-12);
         assert_eq!(o.q.ncols(), 1);
         let mq = mass.apply(o.q.as_ref());
         let g = o.q.transpose() * &mq;
