@@ -11,6 +11,7 @@ pub mod generate;
 pub mod io;
 pub mod kinematics;
 pub mod model;
+pub mod post;
 pub mod repl;
 pub mod script;
 pub mod solve;

@@ -40,6 +40,7 @@ mod kinematics;
 pub mod modal;
 pub mod model;
 mod options;
+mod post;
 mod posture;
 pub mod response;
 pub mod run;
@@ -67,6 +68,7 @@ pub fn new_engine(cancel: Arc<AtomicBool>) -> Engine {
     json::register(&mut registry);
     modal::register(&mut registry);
     response::register(&mut registry);
+    post::register(&mut registry);
     let mut engine = registry.finish();
     apply_limits(&mut engine);
     // Undefined variables fail when the script is compiled, not after an hour of solving.

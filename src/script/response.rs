@@ -143,7 +143,7 @@ pub(super) fn output_of(
     })
 }
 
-fn direction(function: &str, dir: &str) -> Result<usize, Box<EvalAltResult>> {
+pub(super) fn direction(function: &str, dir: &str) -> Result<usize, Box<EvalAltResult>> {
     match dir {
         "x" | "X" => Ok(0),
         "y" | "Y" => Ok(1),
