@@ -21,7 +21,7 @@ use boomdyn::solve::transient::{Damping, Response};
 use nalgebra::{Complex, Vector3};
 use plotters::style::RGBColor;
 use rhai::Dynamic;
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_1_SQRT_2, PI};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -230,7 +230,7 @@ fn pumped_spring_mass() -> (Response, Excitation, [f64; 3]) {
         (LoadPoint::node(1), Vector3::zeros()),
         (
             LoadPoint::node(3),
-            Vector3::new(0.0, 0.70710678, 0.70710678),
+            Vector3::new(0.0, FRAC_1_SQRT_2, FRAC_1_SQRT_2),
         ),
     ];
     let exc = Excitation::from_route(&route, &[0.0625], &condition).unwrap();
@@ -267,8 +267,8 @@ fn peaks_of_a_pumped_spring_mass_fall_on_harmonics_and_name_the_resonant_mode() 
         .position(|p| *p == LoadPoint::node(1))
         .unwrap();
     let big_omega = 2.0 * PI * F;
-    for d in 0..3 {
-        let omega = 2.0 * PI * f_n[d];
+    for (d, f_d) in f_n.iter().enumerate() {
+        let omega = 2.0 * PI * f_d;
         // Closed form per harmonic: u_k = C_k / (m (ω² − (kΩ)² + 2iζωkΩ)).
         let exact = |k: u32| -> f64 {
             let w = k as f64 * big_omega;

@@ -29,13 +29,21 @@ pub fn parse_spectrum(text: &str, file: &str) -> Result<Spectrum, PostError> {
         line,
         message,
     };
-    let mut reader = ::csv::ReaderBuilder::new()
-        .has_headers(true)
-        .trim(::csv::Trim::All)
-        .comment(Some(b'#'))
-        .from_reader(text.as_bytes());
-    let header = reader.headers().map_err(|e| err(1, e.to_string()))?.clone();
-    let header_line = header.position().map_or(1, |p| p.line());
+    // Numbers only, so a plain split: the line numbers stay exact around comments.
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i as u64 + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#'));
+    let fields = |l: &str| -> Vec<String> {
+        l.split(',')
+            .map(|f| f.trim().trim_matches('"').to_string())
+            .collect()
+    };
+    let (header_line, header) = lines
+        .next()
+        .map(|(i, l)| (i, fields(l)))
+        .ok_or_else(|| err(1, "no header (columns frequency_hz, amplitude)".into()))?;
     let column = |name: &str| {
         header.iter().position(|h| h == name).ok_or_else(|| {
             err(
@@ -46,12 +54,12 @@ pub fn parse_spectrum(text: &str, file: &str) -> Result<Spectrum, PostError> {
     };
     let (jf, ja) = (column("frequency_hz")?, column("amplitude")?);
     let (mut frequency_hz, mut amplitude) = (Vec::new(), Vec::new());
-    for record in reader.records() {
-        let record =
-            record.map_err(|e| err(e.position().map_or(0, |p| p.line()), e.to_string()))?;
-        let line = record.position().map_or(0, |p| p.line());
+    let mut last_line = header_line;
+    for (line, text) in lines {
+        last_line = line;
+        let record = fields(text);
         let number = |j: usize, name: &str| -> Result<f64, PostError> {
-            let field = record.get(j).unwrap_or("");
+            let field = record.get(j).map_or("", String::as_str);
             match field.parse::<f64>() {
                 Ok(x) if x.is_finite() => Ok(x),
                 _ => Err(err(
@@ -77,7 +85,7 @@ pub fn parse_spectrum(text: &str, file: &str) -> Result<Spectrum, PostError> {
     }
     if frequency_hz.len() < 3 {
         return Err(err(
-            reader.position().line(),
+            last_line,
             format!(
                 "{} rows: a spectrum needs at least 3 to have a peak",
                 frequency_hz.len()
@@ -207,6 +215,14 @@ mod tests {
                 .starts_with("m.csv:2: no column `frequency_hz`"),
             "{e}"
         );
+        let e = parse_spectrum("# c\nfrequency_hz,amplitude\n0.1,1\n\n# c\n0.2\n", "m.csv")
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "m.csv:6: field `amplitude`: `` is not a finite number"
+        );
+        let e = parse_spectrum("frequency_hz,amplitude\n0.1,1\n0.2,2\n", "m.csv").unwrap_err();
+        assert!(e.to_string().starts_with("m.csv:3: 2 rows"), "{e}");
         let e =
             parse_spectrum("frequency_hz,amplitude\n0.2,1\n0.1,2\n0.3,1\n", "m.csv").unwrap_err();
         assert!(

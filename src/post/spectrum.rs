@@ -96,7 +96,7 @@ impl Spectrum {
             .iter()
             .enumerate()
             .map(|(k, x)| {
-                let edge = k == 0 || (len % 2 == 0 && k == bins - 1);
+                let edge = k == 0 || (len.is_multiple_of(2) && k == bins - 1);
                 (if edge { 1.0 } else { 2.0 }) * x.norm() / gain
             })
             .collect();

@@ -78,7 +78,7 @@ mod tests {
 
     #[test]
     fn a_non_uniform_step_is_named() {
-        assert_eq!(uniform_step(&[0.0, 0.1, 0.2, 0.3]).unwrap(), 0.1);
+        assert!((uniform_step(&[0.0, 0.1, 0.2, 0.3]).unwrap() - 0.1).abs() < 1e-15);
         let err = uniform_step(&[0.0, 0.1, 0.25, 0.3]).unwrap_err();
         assert!(
             matches!(err, PostError::NonUniform { index: 2, .. }),
