@@ -11,7 +11,7 @@ use plotters::prelude::*;
 use std::path::Path;
 
 /// The colour of the natural-frequency lines.
-pub const MODE_COLOUR: RGBColor = RGBColor(200, 60, 60);
+pub const MODE_COLOUR: RGBColor = RGBColor(90, 120, 160);
 
 /// Picture settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -194,7 +194,7 @@ fn spectrum_panel(
         chart
             .draw_series(LineSeries::new(
                 [(f, 0.0), (f, top)],
-                MODE_COLOUR.mix(0.6).stroke_width(1),
+                MODE_COLOUR.mix(0.7).stroke_width(1),
             ))
             .map_err(plot_error)?;
     }

@@ -43,7 +43,7 @@ pub fn rms(r: &Response, point: u32, direction: usize) -> Result<f64, PostError>
 /// largest spectral peak (Hann window) with its harmonic and nearest mode.
 pub fn summary(r: &Response) -> Result<Table, PostError> {
     let title = format!(
-        "Response: {} outputs, {} samples over {} s; steady window from t = {} s",
+        "Response: {} outputs, {} samples over {:.4} s; steady window from t = {:.4} s",
         r.points.len(),
         r.times.len(),
         r.times.last().copied().unwrap_or(0.0),

@@ -116,7 +116,7 @@ fn table_rows(t: &Table) -> Array {
         .collect()
 }
 
-/// Output id, direction and options of a spectrum or peak call.
+/// The output id and direction (0..3) of a call on `point` and `dir`.
 fn target(
     function: &'static str,
     r: &ResponseHandle,
