@@ -15,9 +15,9 @@ use boomdyn::post::table::Cell;
 use boomdyn::post::PostError;
 use boomdyn::script::new_engine;
 use boomdyn::script::response::ResponseHandle;
-use boomdyn::solve::normal_modes::{normal_modes, ModesRequest};
+use boomdyn::solve::normal_modes::{normal_modes, Modes, ModesRequest};
 use boomdyn::solve::periodic::{run_periodic, PeriodicOptions};
-use boomdyn::solve::transient::{Damping, Response};
+use boomdyn::solve::transient::{run_transient, Damping, Response, TransientOptions};
 use nalgebra::{Complex, Vector3};
 use plotters::style::RGBColor;
 use rhai::Dynamic;
@@ -199,10 +199,30 @@ fn a_spectrum_needs_uniform_sampling() {
     assert!(matches!(e, PostError::NonUniform { index: 30, .. }), "{e}");
 }
 
+/// The periodic steady state of [`pumped_model`] with ζ = 0.02, output grid 1 named `tip`,
+/// 8 periods of 256 samples.
+fn pumped_spring_mass() -> (Response, Excitation, [f64; 3]) {
+    let (modes, exc, f_n) = pumped_model();
+    let r = run_periodic(
+        &modes,
+        &exc,
+        &PeriodicOptions {
+            modes: None,
+            damping: Damping::Ratio(0.02),
+            outputs: vec![1],
+            periods: 8,
+            samples_per_period: 256,
+        },
+    )
+    .unwrap()
+    .with_names(vec!["tip".into()]);
+    (r, exc, f_n)
+}
+
 /// Spring–mass on grid 1 (CELAS2 in X, Y, Z; CONM2): natural frequencies 0.545 Hz (Y), 1.6 Hz
 /// (Z), 2.6 Hz (X). A pipe elbow at grid 1 between fixed grids 2 and 3 loads it at 7 MPa and
-/// 0.267 Hz.
-fn pumped_spring_mass() -> (Response, Excitation, [f64; 3]) {
+/// 0.267 Hz (12 harmonics). Returns the modes, the excitation and the frequencies X, Y, Z.
+fn pumped_model() -> (Modes, Excitation, [f64; 3]) {
     const MASS: f64 = 1000.0;
     // Natural frequency of each direction X, Y, Z.
     let f_n = [2.6, 0.545, 1.6];
@@ -234,20 +254,7 @@ fn pumped_spring_mass() -> (Response, Excitation, [f64; 3]) {
         ),
     ];
     let exc = Excitation::from_route(&route, &[0.0625], &condition).unwrap();
-    let r = run_periodic(
-        &modes,
-        &exc,
-        &PeriodicOptions {
-            modes: None,
-            damping: Damping::Ratio(0.02),
-            outputs: vec![1],
-            periods: 8,
-            samples_per_period: 256,
-        },
-    )
-    .unwrap()
-    .with_names(vec!["tip".into()]);
-    (r, exc, f_n)
+    (modes, exc, f_n)
 }
 
 /// The acceptance case of the response issue on a model small enough to check by hand: every
@@ -343,6 +350,55 @@ fn peaks_of_a_pumped_spring_mass_fall_on_harmonics_and_name_the_resonant_mode() 
     assert_eq!(row_y[6], Cell::Int(2));
     assert_eq!(row_y[7], Cell::Int(1));
     println!("{summary}");
+}
+
+/// A long transient run (60 periods, from rest, a step of 0.01 s unrelated to the period): the
+/// start-up has decayed (e^(−ζωt) < 3·10⁻⁷ for the slowest mode), the steady window holds 5
+/// periods to within a step, and the Hann spectrum's largest peaks are those of the periodic
+/// steady state: on the harmonics, with their amplitudes. The amplitudes differ by the transient
+/// integrator's linear load interpolation, ≈ (kΩΔt)²/12 for harmonic k (0.23 % at k = 10).
+#[test]
+fn peaks_of_a_long_transient_run_match_the_periodic_steady_state() {
+    let (modes, exc, _) = pumped_model();
+    let (periodic, _, _) = pumped_spring_mass();
+    let transient = run_transient(
+        &modes,
+        &exc,
+        &TransientOptions {
+            modes: None,
+            dt: 0.01,
+            duration: 60.0 / F,
+            damping: Damping::Ratio(0.02),
+            outputs: vec![1],
+        },
+    )
+    .unwrap();
+    let options = PeakOptions {
+        count: 3,
+        max_hz: None,
+    };
+    for d in 0..3 {
+        let exact = peaks(&periodic, 1, d, &SpectrumOptions::default(), &options).unwrap();
+        let found = peaks(&transient, 1, d, &SpectrumOptions::default(), &options).unwrap();
+        let df = Spectrum::of_response(&transient, 1, d, &SpectrumOptions::default())
+            .unwrap()
+            .bin_hz();
+        for (p, e) in found.iter().zip(&exact) {
+            let h = p.harmonic.unwrap();
+            println!(
+                "dir {d} k = {}: {:.6} Hz ({:+.4} bins), amplitude {:.6e} vs {:.6e} ({:+.3} %)",
+                h.k,
+                p.frequency_hz,
+                (p.frequency_hz - h.frequency_hz) / df,
+                p.amplitude,
+                e.amplitude,
+                100.0 * (p.amplitude / e.amplitude - 1.0)
+            );
+            assert_eq!(h.k, e.harmonic.unwrap().k);
+            assert!((p.frequency_hz - h.frequency_hz).abs() < 0.01 * df);
+            assert!((p.amplitude / e.amplitude - 1.0).abs() < 0.005);
+        }
+    }
 }
 
 #[test]
