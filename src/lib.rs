@@ -12,6 +12,7 @@ pub mod io;
 pub mod kinematics;
 pub mod model;
 pub mod multibody;
+pub mod post;
 pub mod repl;
 pub mod script;
 pub mod solve;

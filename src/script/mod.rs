@@ -41,6 +41,7 @@ pub mod modal;
 pub mod model;
 pub mod motion;
 mod options;
+mod post;
 mod posture;
 pub mod response;
 pub mod run;
@@ -69,6 +70,7 @@ pub fn new_engine(cancel: Arc<AtomicBool>) -> Engine {
     modal::register(&mut registry);
     response::register(&mut registry);
     motion::register(&mut registry);
+    post::register(&mut registry);
     let mut engine = registry.finish();
     apply_limits(&mut engine);
     // Undefined variables fail when the script is compiled, not after an hour of solving.
