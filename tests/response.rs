@@ -8,7 +8,7 @@ use boomdyn::io::bdf::read_text;
 use boomdyn::solve::normal_modes::{normal_modes, Modes, ModesRequest};
 use boomdyn::solve::periodic::{periodic, PeriodicOptions};
 use boomdyn::solve::transient::{
-    run_transient, transient, Damping, Quantity, Response, TransientOptions,
+    run_transient, transient, Damping, Quantity, Response, Start, TransientOptions,
 };
 use nalgebra::{Complex, Vector3};
 use std::f64::consts::PI;
@@ -42,6 +42,8 @@ fn options(dt: f64, duration: f64, zeta: f64) -> TransientOptions {
         duration,
         damping: Damping::Ratio(zeta),
         outputs: vec![1],
+        start: Start::Rest,
+        statics: None,
     }
 }
 
@@ -112,6 +114,7 @@ fn periodic_options(zeta: f64, periods: usize) -> PeriodicOptions {
         outputs: vec![1],
         periods,
         samples_per_period: 2000,
+        statics: None,
     }
 }
 
@@ -383,6 +386,7 @@ fn pumping_excitation_transient_converges_to_periodic() {
             outputs: vec![1],
             periods: 5,
             samples_per_period: 4000,
+            statics: None,
         },
     )
     .unwrap();

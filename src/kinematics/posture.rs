@@ -99,6 +99,8 @@ struct Joint {
     min: f64,
     max: f64,
     reference: f64,
+    /// The child's x axis (root hinge to tip) in the reference configuration.
+    reference_x: Vector3<f64>,
 }
 
 #[derive(Debug, Clone)]
@@ -300,6 +302,7 @@ impl Kinematics {
                 min,
                 max,
                 reference: 0.0,
+                reference_x: Vector3::x(),
             });
         }
         let slew_axis = spec
@@ -358,6 +361,7 @@ impl Kinematics {
             let x_child = toward - hinge;
             let n = Unit::new_normalize(-joints[j].axis.into_inner());
             joints[j].reference = angle_about(x_parent, x_child, &n);
+            joints[j].reference_x = x_child;
             x_parent = x_child;
         }
         // One copy of each CD system per body.
@@ -701,6 +705,32 @@ impl Kinematics {
             relative,
         };
         Ok(())
+    }
+
+    /// Axes of body `name` at the current posture, as the columns of a matrix (basic
+    /// components): x from the body's root pin to its tip (the next joint's hinge, `[points] tip`
+    /// or its farthest node, as for the reference angles), y along the root pin axis, z = x × y
+    /// up in the boom plane (design.md, "Units and frames"). The turntable's x is pin axis × slew
+    /// axis. `None` for a body that is neither a boom arm nor the turntable.
+    pub fn body_axes(&self, name: &str) -> Option<Matrix3<f64>> {
+        let b = self.spec.body_index(name)?;
+        let first = self.joints.first()?;
+        let (x_ref, pin, body) = match self.joints.iter().find(|j| j.child == b) {
+            Some(j) => (j.reference_x, j.axis.into_inner(), j.child),
+            None if b == first.parent => {
+                let slew = self
+                    .slew
+                    .as_ref()
+                    .map_or(Vector3::z(), |s| s.axis.into_inner());
+                (first.axis.cross(&slew), first.axis.into_inner(), b)
+            }
+            None => return None,
+        };
+        let r = self.transforms(self.state.slew, &self.state.relative)[body].rotation;
+        let x = Unit::try_new(r * x_ref, 1e-12)?;
+        let z = Unit::try_new(x.cross(&(r * pin)), 1e-12)?;
+        let y = z.cross(&x);
+        Some(Matrix3::from_columns(&[x.into_inner(), y, z.into_inner()]))
     }
 
     /// The rigid transform of every body from the reference configuration.

@@ -39,6 +39,7 @@
 mod dense;
 mod error;
 mod factor;
+pub mod frf;
 mod lanczos;
 mod modal;
 pub mod normal_modes;
@@ -46,6 +47,7 @@ mod options;
 mod ordering;
 mod ortho;
 pub mod periodic;
+pub mod static_solve;
 pub mod transient;
 mod verify;
 

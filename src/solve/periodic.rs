@@ -8,10 +8,11 @@
 //! long transient run with the same modes and damping.
 
 use super::normal_modes::Modes;
-use super::transient::{Damping, ModalBasis, Response, ResponseError};
+use super::transient::{to_row, Damping, ModalBasis, Response, ResponseError, StaticCorrection};
 use crate::excitation::route::LoadPoint;
 use crate::excitation::{Excitation, FourierSeries};
-use nalgebra::Complex;
+use faer::Mat;
+use nalgebra::{Complex, Vector3};
 use std::f64::consts::PI;
 
 /// Harmonics of a pumping excitation whose condition does not truncate its waveform.
@@ -27,6 +28,8 @@ pub struct PeriodicOptions {
     /// Periods sampled (from t = 0).
     pub periods: usize,
     pub samples_per_period: usize,
+    /// Static flexibility for the static error and the residual correction.
+    pub statics: Option<StaticCorrection>,
 }
 
 /// The steady state under `series` at `loads`, sampled at `samples_per_period` points per period
@@ -63,14 +66,13 @@ pub fn periodic(
         &options.damping,
         loads,
         &options.outputs,
+        options.statics.as_ref(),
     )?;
-    let n = basis.omega.len();
+    let n = basis.modes();
     let big_omega = 2.0 * PI * f;
-    let mean: Vec<f64> = basis
-        .modal_forces(&series.mean)?
-        .iter()
-        .zip(&basis.omega)
-        .map(|(p, w)| p / (w * w))
+    let pm = basis.modal_forces(to_row(&series.mean, loads.len())?.as_ref());
+    let mean: Vec<f64> = (0..n)
+        .map(|i| pm[(0, i)] / (basis.omega[i] * basis.omega[i]))
         .collect();
     // Modal complex amplitude of each harmonic: Hᵢ(hΩ)·φᵢᵀCₕ.
     let harmonics: Vec<Vec<Complex<f64>>> = series
@@ -78,45 +80,61 @@ pub fn periodic(
         .iter()
         .enumerate()
         .map(|(k, c)| {
-            if c.len() != loads.len() {
-                return Err(ResponseError::LoadCount {
-                    points: loads.len(),
-                    forces: c.len(),
-                });
-            }
+            let re: Vec<Vector3<f64>> = c.iter().map(|c| c.map(|x| x.re)).collect();
+            let im: Vec<Vector3<f64>> = c.iter().map(|c| c.map(|x| x.im)).collect();
+            let (pr, pi) = (
+                basis.modal_forces(to_row(&re, loads.len())?.as_ref()),
+                basis.modal_forces(to_row(&im, loads.len())?.as_ref()),
+            );
             let w = big_omega * (k + 1) as f64;
             Ok((0..n)
                 .map(|i| {
-                    let p: Complex<f64> = c
-                        .iter()
-                        .zip(&basis.at_loads)
-                        .map(|(c, phi)| c.x * phi[i].x + c.y * phi[i].y + c.z * phi[i].z)
-                        .sum();
                     let (wi, z) = (basis.omega[i], basis.zeta[i]);
-                    p / Complex::new(wi * wi - w * w, 2.0 * z * wi * w)
+                    Complex::new(pr[(0, i)], pi[(0, i)])
+                        / Complex::new(wi * wi - w * w, 2.0 * z * wi * w)
                 })
                 .collect())
         })
-        .collect::<Result<_, _>>()?;
+        .collect::<Result<_, ResponseError>>()?;
     let period = 1.0 / f;
-    let samples = options.periods * options.samples_per_period;
-    let mut response = Response::empty(&options.outputs, &basis, Some(period), samples + 1);
-    for j in 0..=samples {
-        let t = period * j as f64 / options.samples_per_period as f64;
-        let (mut q, mut v, mut a) = (mean.clone(), vec![0.0; n], vec![0.0; n]);
+    let samples = options.periods * options.samples_per_period + 1;
+    let times: Vec<f64> = (0..samples)
+        .map(|j| period * j as f64 / options.samples_per_period as f64)
+        .collect();
+    let (mut q, mut v, mut a) = (
+        Mat::zeros(samples, n),
+        Mat::zeros(samples, n),
+        Mat::zeros(samples, n),
+    );
+    let mut forces = Mat::zeros(samples, 3 * loads.len());
+    for (j, &t) in times.iter().enumerate() {
+        for i in 0..n {
+            q[(j, i)] = mean[i];
+        }
         for (k, h) in harmonics.iter().enumerate() {
             let w = big_omega * (k + 1) as f64;
             let e = Complex::from_polar(1.0, w * t);
             for i in 0..n {
                 let x = h[i] * e;
-                q[i] += x.re;
-                v[i] += (x * Complex::new(0.0, w)).re;
-                a[i] -= w * w * x.re;
+                q[(j, i)] += x.re;
+                v[(j, i)] += (x * Complex::new(0.0, w)).re;
+                a[(j, i)] -= w * w * x.re;
             }
         }
-        response.push(t, &basis, &q, &v, &a);
+        for (l, x) in series.value(t).iter().enumerate() {
+            for e in 0..3 {
+                forces[(j, 3 * l + e)] = x[e];
+            }
+        }
     }
-    Ok(response)
+    Ok(Response::from_modal(
+        times,
+        &options.outputs,
+        &basis,
+        Some(period),
+        [q, v, a],
+        forces.as_ref(),
+    ))
 }
 
 /// The steady state under a pumping excitation, its Fourier series truncated at the condition's

@@ -18,9 +18,14 @@
 use crate::excitation::route::LoadPoint;
 use crate::excitation::Excitation;
 use crate::solve::normal_modes::Modes;
-use nalgebra::Vector3;
+use crate::solve::static_solve::Flexibility;
+use faer::linalg::matmul::matmul;
+use faer::{Accum, Mat, MatRef, Par};
+use nalgebra::{Matrix3, Vector3};
+use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::Path;
+use std::sync::Arc;
 
 /// What goes wrong computing a response.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -52,6 +57,10 @@ pub enum ResponseError {
         "a periodic steady state needs a periodic excitation (a pumping excitation, not a table)"
     )]
     NotPeriodic,
+    #[error("damping table: {0}")]
+    BadDampingTable(String),
+    #[error("the static flexibility was computed for other load points or outputs")]
+    FlexibilityMismatch,
     #[error("{path}: {message}")]
     Io { path: String, message: String },
 }
@@ -65,6 +74,9 @@ pub enum Damping {
     PerMode(Vec<f64>),
     /// Rayleigh C = αM + βK: ζᵢ = α/(2ωᵢ) + βωᵢ/2.
     Rayleigh { alpha: f64, beta: f64 },
+    /// Ratio by natural frequency (like Nastran's TABDMP1 with TYPE = CRIT): points (f Hz, ζ) with
+    /// increasing f, linear in between, the end values beyond the ends.
+    Table(Vec<[f64; 2]>),
 }
 
 impl Damping {
@@ -85,6 +97,13 @@ impl Damping {
                 .iter()
                 .map(|w| alpha / (2.0 * w) + beta * w / 2.0)
                 .collect(),
+            Damping::Table(points) => {
+                check_table(points)?;
+                omegas
+                    .iter()
+                    .map(|w| table_ratio(points, w / (2.0 * PI)))
+                    .collect()
+            }
         };
         for (i, &ratio) in z.iter().enumerate() {
             if !(ratio.is_finite() && (0.0..1.0).contains(&ratio)) {
@@ -95,16 +114,68 @@ impl Damping {
     }
 }
 
-/// The modes used for a response: circular frequencies, damping, the modal participation of the
-/// loads (φᵢ at each load point, basic X Y Z) and the mode shapes at the outputs.
+/// A damping table needs at least one point, finite frequencies ≥ 0 strictly increasing, and
+/// ratios in [0, 1).
+fn check_table(points: &[[f64; 2]]) -> Result<(), ResponseError> {
+    let bad = |message: String| Err(ResponseError::BadDampingTable(message));
+    if points.is_empty() {
+        return bad("it has no points".into());
+    }
+    for (i, &[f, z]) in points.iter().enumerate() {
+        if !(f.is_finite() && f >= 0.0) {
+            return bad(format!("point {}: frequency {f} Hz is not ≥ 0", i + 1));
+        }
+        if !(z.is_finite() && (0.0..1.0).contains(&z)) {
+            return bad(format!("point {}: ratio {z} is not in [0, 1)", i + 1));
+        }
+        if i > 0 && f <= points[i - 1][0] {
+            return bad(format!(
+                "point {}: frequency {f} Hz does not increase (previous {} Hz)",
+                i + 1,
+                points[i - 1][0]
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// ζ at `f` Hz: linear between the table's points, constant beyond its ends.
+fn table_ratio(points: &[[f64; 2]], f: f64) -> f64 {
+    let i = points.partition_point(|p| p[0] <= f);
+    if i == 0 {
+        return points[0][1];
+    }
+    if i == points.len() {
+        return points[i - 1][1];
+    }
+    let ([f0, z0], [f1, z1]) = (points[i - 1], points[i]);
+    z0 + (z1 - z0) * (f - f0) / (f1 - f0)
+}
+
+/// The static flexibility of the model for a run and whether to add the residual correction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StaticCorrection {
+    /// Unit-load static responses between the run's load points and outputs.
+    pub flexibility: Arc<Flexibility>,
+    /// Add the residual flexibility of the modes left out (`residual: true`); otherwise the
+    /// flexibility only measures the truncation error.
+    pub apply: bool,
+}
+
+/// The modes used for a response: circular frequencies, damping, the mode shapes at the load
+/// points and at the outputs (basic X Y Z), and the residual flexibility when known.
 #[derive(Debug, Clone)]
 pub(crate) struct ModalBasis {
     pub omega: Vec<f64>,
     pub zeta: Vec<f64>,
-    /// `at_loads[point][mode]`: translations of mode `mode` at load point `point`.
-    pub at_loads: Vec<Vec<Vector3<f64>>>,
-    /// `at_outputs[point][mode]`.
-    pub at_outputs: Vec<Vec<Vector3<f64>>>,
+    /// 3·loads × modes: row 3l + e is φ at load point l in direction e.
+    pub at_loads: Mat<f64>,
+    /// 3·outputs × modes.
+    pub at_outputs: Mat<f64>,
+    /// Static flexibility S (3·outputs × 3·loads) and residual R = S − Φ_O Ω⁻² Φ_Lᵀ.
+    statics: Option<(Mat<f64>, Mat<f64>)>,
+    /// Add R·F(t) to the displacements.
+    correct: bool,
 }
 
 impl ModalBasis {
@@ -114,6 +185,7 @@ impl ModalBasis {
         damping: &Damping,
         loads: &[LoadPoint],
         outputs: &[u32],
+        statics: Option<&StaticCorrection>,
     ) -> Result<Self, ResponseError> {
         let n = count
             .unwrap_or(modes.eigenvalues.len())
@@ -136,62 +208,129 @@ impl ModalBasis {
             })
             .collect::<Result<Vec<_>, _>>()?;
         let zeta = damping.ratios(&omega)?;
-        let shapes = |node: u32| -> Option<Vec<Vector3<f64>>> {
-            (0..n)
-                .map(|i| {
-                    modes
-                        .shape_at(i, node)
-                        .map(|s| Vector3::new(s[0], s[1], s[2]))
-                })
-                .collect()
-        };
-        let at_loads = loads
+        let load_ids = loads
             .iter()
             .map(|p| {
                 p.name()
                     .parse::<u32>()
                     .ok()
-                    .and_then(shapes)
+                    .filter(|&id| modes.shape_at(0, id).is_some())
                     .ok_or_else(|| ResponseError::UnknownLoadPoint(p.name().to_string()))
             })
             .collect::<Result<Vec<_>, _>>()?;
-        let at_outputs = outputs
-            .iter()
-            .map(|&id| shapes(id).ok_or(ResponseError::UnknownOutput(id)))
-            .collect::<Result<Vec<_>, _>>()?;
+        if let Some(&id) = outputs.iter().find(|&&id| modes.shape_at(0, id).is_none()) {
+            return Err(ResponseError::UnknownOutput(id));
+        }
+        let shapes = |ids: &[u32]| {
+            let mut m = Mat::<f64>::zeros(3 * ids.len(), n);
+            for i in 0..n {
+                for (k, &id) in ids.iter().enumerate() {
+                    let s = modes.shape_at(i, id).expect("checked grid");
+                    for d in 0..3 {
+                        m[(3 * k + d, i)] = s[d];
+                    }
+                }
+            }
+            m
+        };
+        let (at_loads, at_outputs) = (shapes(&load_ids), shapes(outputs));
+        let correct = statics.is_some_and(|c| c.apply);
+        let statics = statics
+            .map(|c| {
+                let s = &c.flexibility;
+                if s.loads != load_ids || s.outputs != outputs {
+                    return Err(ResponseError::FlexibilityMismatch);
+                }
+                let flex = Mat::from_fn(3 * outputs.len(), 3 * load_ids.len(), |r, c| s.get(r, c));
+                let residual = Mat::from_fn(flex.nrows(), flex.ncols(), |r, c| {
+                    flex[(r, c)]
+                        - (0..n)
+                            .map(|i| at_outputs[(r, i)] * at_loads[(c, i)] / (omega[i] * omega[i]))
+                            .sum::<f64>()
+                });
+                Ok((flex, residual))
+            })
+            .transpose()?;
         Ok(ModalBasis {
             omega,
             zeta,
             at_loads,
             at_outputs,
+            correct,
+            statics,
         })
     }
 
-    /// Modal forces pᵢ = φᵢᵀF of the forces at the load points.
-    pub fn modal_forces(&self, forces: &[Vector3<f64>]) -> Result<Vec<f64>, ResponseError> {
-        if forces.len() != self.at_loads.len() {
-            return Err(ResponseError::LoadCount {
-                points: self.at_loads.len(),
-                forces: forces.len(),
-            });
-        }
-        Ok((0..self.omega.len())
-            .map(|i| {
-                forces
-                    .iter()
-                    .zip(&self.at_loads)
-                    .map(|(f, phi)| f.dot(&phi[i]))
-                    .sum()
-            })
-            .collect())
+    pub fn modes(&self) -> usize {
+        self.omega.len()
     }
 
-    /// Physical translations at each output from modal values `q`.
-    pub fn physical(&self, q: &[f64]) -> Vec<Vector3<f64>> {
-        self.at_outputs
-            .iter()
-            .map(|phi| phi.iter().zip(q).map(|(p, &q)| p * q).sum())
-            .collect()
+    /// Modal forces of load samples: `forces` (samples × 3·loads) times Φ_L → samples × modes.
+    pub fn modal_forces(&self, forces: MatRef<'_, f64>) -> Mat<f64> {
+        let mut p = Mat::zeros(forces.nrows(), self.modes());
+        matmul(
+            p.as_mut(),
+            Accum::Replace,
+            forces,
+            self.at_loads.as_ref(),
+            1.0,
+            Par::Seq,
+        );
+        p
+    }
+
+    /// Physical translations at the outputs of modal values (samples × modes) → samples ×
+    /// 3·outputs; with `forces` (samples × 3·loads) the residual correction R·F is added when on.
+    pub fn physical(&self, modal: MatRef<'_, f64>, forces: Option<MatRef<'_, f64>>) -> Mat<f64> {
+        let mut u = Mat::zeros(modal.nrows(), self.at_outputs.nrows());
+        matmul(
+            u.as_mut(),
+            Accum::Replace,
+            modal,
+            self.at_outputs.transpose(),
+            1.0,
+            Par::Seq,
+        );
+        if let (Some(f), Some((_, r)), true) = (forces, &self.statics, self.correct) {
+            matmul(u.as_mut(), Accum::Add, f, r.transpose(), 1.0, Par::Seq);
+        }
+        u
+    }
+
+    /// R·f at the outputs (3·outputs) for a load pattern f (3·loads), when the correction is on.
+    pub fn residual(&self, f: &[f64]) -> Option<Vec<f64>> {
+        let (_, r) = self.statics.as_ref().filter(|_| self.correct)?;
+        Some(
+            (0..r.nrows())
+                .map(|i| (0..f.len()).map(|j| r[(i, j)] * f[j]).sum())
+                .collect(),
+        )
+    }
+
+    /// Whether displacements include the residual correction.
+    pub fn corrected(&self) -> bool {
+        self.correct
+    }
+
+    /// Relative static error at the outputs of the modes used (with the correction when on), for
+    /// the load pattern `f` (3·loads): ‖u_modal − u_static‖ / ‖u_static‖; `None` without the
+    /// flexibility or for a load with no static response.
+    pub fn static_error(&self, f: &[f64]) -> Option<f64> {
+        let (s, r) = self.statics.as_ref()?;
+        let row = |m: &Mat<f64>, i: usize| (0..f.len()).map(|j| m[(i, j)] * f[j]).sum::<f64>();
+        let (mut error, mut exact) = (0.0, 0.0);
+        for i in 0..s.nrows() {
+            let (e, res) = (row(s, i), row(r, i));
+            // Modal static part Φ_O Ω⁻² Φ_Lᵀ f = S f − R f, plus R f when corrected.
+            let got = if self.correct {
+                (e - res) + res
+            } else {
+                e - res
+            };
+            error += (got - e).powi(2);
+            exact += e * e;
+        }
+        (exact > 0.0).then(|| (error / exact).sqrt())
     }
 }
 
@@ -213,7 +352,8 @@ impl Quantity {
     }
 }
 
-/// Time histories at output grids: translations in basic X, Y, Z.
+/// Time histories at output grids: translations in basic X, Y, Z (or in a body frame, see
+/// [`Response::in_frame`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Response {
     pub times: Vec<f64>,
@@ -229,52 +369,96 @@ pub struct Response {
     pub displacement: Vec<[Vec<f64>; 3]>,
     pub velocity: Vec<[Vec<f64>; 3]>,
     pub acceleration: Vec<[Vec<f64>; 3]>,
+    /// Frame of the translations: `global`, or the name of the body they are resolved in.
+    pub frame: String,
+    /// Relative static error of the modal model at the outputs for the run's largest load sample
+    /// (docs/theory.md, "Static solution and residual flexibility"); `None` when the static
+    /// flexibility was not computed.
+    pub static_error: Option<f64>,
+    /// Whether the displacements include the residual-flexibility correction.
+    pub residual: bool,
+    /// Modal coordinates, for the full-field reconstruction (VTK).
+    pub modal: ModalHistory,
+}
+
+/// The modal displacements of a response: q of mode i at sample j is `q[i·samples + j]`.
+#[derive(Debug, Clone)]
+pub struct ModalHistory {
+    pub modes: usize,
+    pub q: Vec<f64>,
+    /// The mode shapes the response was computed with, when the caller shares them (scripts
+    /// do): what the full-field reconstruction needs.
+    pub shapes: Option<Arc<Modes>>,
+}
+
+impl PartialEq for ModalHistory {
+    fn eq(&self, other: &Self) -> bool {
+        let same = match (&self.shapes, &other.shapes) {
+            (Some(a), Some(b)) => Arc::ptr_eq(a, b),
+            (None, None) => true,
+            _ => false,
+        };
+        same && self.modes == other.modes && self.q == other.q
+    }
+}
+
+impl ModalHistory {
+    /// q of every mode at sample `j`.
+    pub fn at(&self, j: usize) -> Vec<f64> {
+        let samples = self.q.len() / self.modes.max(1);
+        (0..self.modes).map(|i| self.q[i * samples + j]).collect()
+    }
 }
 
 /// Periods in the default steady window.
 pub const STEADY_PERIODS: f64 = 5.0;
 
+/// Columns of a samples × 3·outputs matrix as per-output X, Y, Z series.
+fn series_of(u: &Mat<f64>, outputs: usize) -> Vec<[Vec<f64>; 3]> {
+    (0..outputs)
+        .map(|o| std::array::from_fn(|d| u.col(3 * o + d).iter().copied().collect()))
+        .collect()
+}
+
 impl Response {
-    pub(crate) fn empty(
-        points: &[u32],
+    /// The response from modal displacements, velocities and accelerations (samples × modes)
+    /// and the load samples (samples × 3·loads, for the residual correction and the static
+    /// error).
+    pub(crate) fn from_modal(
+        times: Vec<f64>,
+        outputs: &[u32],
         basis: &ModalBasis,
         period: Option<f64>,
-        samples: usize,
+        modal: [Mat<f64>; 3],
+        forces: MatRef<'_, f64>,
     ) -> Self {
-        let series = || {
-            points
-                .iter()
-                .map(|_| std::array::from_fn(|_| Vec::with_capacity(samples)))
-                .collect()
-        };
+        let [q, v, a] = modal;
+        let u = basis.physical(q.as_ref(), Some(forces));
+        let largest = (0..forces.nrows())
+            .max_by(|&i, &j| {
+                let n = |r: usize| forces.row(r).iter().map(|x| x * x).sum::<f64>();
+                n(i).total_cmp(&n(j))
+            })
+            .map(|r| forces.row(r).iter().copied().collect::<Vec<f64>>());
         Response {
-            times: Vec::with_capacity(samples),
-            points: points.to_vec(),
-            names: points.iter().map(u32::to_string).collect(),
-            natural_hz: basis
-                .omega
-                .iter()
-                .map(|w| w / (2.0 * std::f64::consts::PI))
-                .collect(),
+            points: outputs.to_vec(),
+            names: outputs.iter().map(u32::to_string).collect(),
+            natural_hz: basis.omega.iter().map(|w| w / (2.0 * PI)).collect(),
             period,
-            displacement: series(),
-            velocity: series(),
-            acceleration: series(),
-        }
-    }
-
-    pub(crate) fn push(&mut self, t: f64, basis: &ModalBasis, q: &[f64], v: &[f64], a: &[f64]) {
-        self.times.push(t);
-        for (values, store) in [
-            (q, &mut self.displacement),
-            (v, &mut self.velocity),
-            (a, &mut self.acceleration),
-        ] {
-            for (x, s) in basis.physical(values).iter().zip(store.iter_mut()) {
-                for k in 0..3 {
-                    s[k].push(x[k]);
-                }
-            }
+            displacement: series_of(&u, outputs.len()),
+            velocity: series_of(&basis.physical(v.as_ref(), None), outputs.len()),
+            acceleration: series_of(&basis.physical(a.as_ref(), None), outputs.len()),
+            frame: "global".into(),
+            static_error: largest.and_then(|f| basis.static_error(&f)),
+            residual: basis.corrected(),
+            modal: ModalHistory {
+                modes: q.ncols(),
+                q: (0..q.ncols())
+                    .flat_map(|i| q.col(i).iter().copied().collect::<Vec<_>>())
+                    .collect(),
+                shapes: None,
+            },
+            times,
         }
     }
 
@@ -282,6 +466,20 @@ impl Response {
     pub fn with_names(mut self, names: Vec<String>) -> Self {
         debug_assert_eq!(names.len(), self.points.len());
         self.names = names;
+        self
+    }
+
+    /// The translations resolved in the frame whose axes (columns, basic components) are `axes`,
+    /// called `name`: each vector u becomes axesᵀ·u.
+    pub fn in_frame(mut self, axes: &Matrix3<f64>, name: &str) -> Self {
+        for store in [
+            &mut self.displacement,
+            &mut self.velocity,
+            &mut self.acceleration,
+        ] {
+            rotate_series(store, axes);
+        }
+        self.frame = name.to_string();
         self
     }
 
@@ -363,13 +561,42 @@ impl Response {
 
     /// Writes the `quantities` as CSV atomically.
     pub fn write_csv(&self, path: &Path, quantities: &[Quantity]) -> Result<(), ResponseError> {
-        crate::io::atomic_write(path, self.csv_text(quantities).as_bytes()).map_err(|e| {
-            ResponseError::Io {
-                path: path.display().to_string(),
-                message: e.to_string(),
-            }
-        })
+        write_file(path, self.csv_text(quantities).as_bytes())
     }
+}
+
+/// Each output's X, Y, Z series replaced by its components along the columns of `axes`.
+pub(crate) fn rotate_series<T>(store: &mut [[Vec<T>; 3]], axes: &Matrix3<f64>)
+where
+    T: Copy + std::ops::Mul<f64, Output = T> + std::ops::Add<Output = T>,
+{
+    for s in store.iter_mut() {
+        let rotated: [Vec<T>; 3] = std::array::from_fn(|k| {
+            (0..s[0].len())
+                .map(|j| s[0][j] * axes[(0, k)] + s[1][j] * axes[(1, k)] + s[2][j] * axes[(2, k)])
+                .collect()
+        });
+        *s = rotated;
+    }
+}
+
+/// Writes `bytes` atomically, the error naming the file.
+pub(crate) fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ResponseError> {
+    crate::io::atomic_write(path, bytes).map_err(|e| ResponseError::Io {
+        path: path.display().to_string(),
+        message: e.to_string(),
+    })
+}
+
+/// Initial state of a transient run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Start {
+    /// q = q̇ = 0.
+    #[default]
+    Rest,
+    /// The static response to the mean load: qᵢ = φᵢᵀF̄/ωᵢ², q̇ = 0 (plus the residual correction
+    /// when on, which is quasi-static anyway).
+    Static,
 }
 
 /// Settings of a modal transient run.
@@ -382,6 +609,9 @@ pub struct TransientOptions {
     pub damping: Damping,
     /// Output grid ids.
     pub outputs: Vec<u32>,
+    pub start: Start,
+    /// Static flexibility for the static error and the residual correction.
+    pub statics: Option<StaticCorrection>,
 }
 
 /// One exact step of q̈ + 2ζωq̇ + ω²q = p for p linear from `p0` to `p1` over `dt` (see the module
@@ -400,12 +630,59 @@ pub fn exact_step(omega: f64, zeta: f64, dt: f64, q: f64, v: f64, p0: f64, p1: f
     (up0 + b * dt / w2 + w1, b / w2 + wd1)
 }
 
-/// Modal transient response to the forces `forces(t)` at `loads` (grid ids as load points), from
-/// rest; the forces are sampled every `dt` and taken linear in between.
+/// The exact step as a linear recurrence (q₁, q̇₁) = A (q₀, q̇₀) + B (p₀, p₁) for a fixed Δt:
+/// [`exact_step`] is linear in its state and loads, so its columns are its values for unit
+/// inputs (Chopra's Table 5.2.1 coefficients).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepCoefficients {
+    /// Rows (q₁, q̇₁); columns q₀, q̇₀, p₀, p₁.
+    pub c: [[f64; 4]; 2],
+}
+
+impl StepCoefficients {
+    pub fn new(omega: f64, zeta: f64, dt: f64) -> Self {
+        let unit = |k: usize| {
+            let mut x = [0.0; 4];
+            x[k] = 1.0;
+            exact_step(omega, zeta, dt, x[0], x[1], x[2], x[3])
+        };
+        let cols = [unit(0), unit(1), unit(2), unit(3)];
+        StepCoefficients {
+            c: [cols.map(|c| c.0), cols.map(|c| c.1)],
+        }
+    }
+
+    /// (q₁, q̇₁) from (q₀, q̇₀) and the loads at both ends.
+    #[inline]
+    pub fn step(&self, q: f64, v: f64, p0: f64, p1: f64) -> (f64, f64) {
+        let [a, b] = &self.c;
+        (
+            a[0] * q + a[1] * v + a[2] * p0 + a[3] * p1,
+            b[0] * q + b[1] * v + b[2] * p0 + b[3] * p1,
+        )
+    }
+}
+
+/// Modal transient response to the forces `forces(t)` at `loads` (grid ids as load points); the
+/// forces are sampled every `dt` and taken linear in between. A static start uses the mean of
+/// the samples over the run (trapezoidal rule).
 pub fn transient(
     modes: &Modes,
     loads: &[LoadPoint],
     forces: &dyn Fn(f64) -> Vec<Vector3<f64>>,
+    period: Option<f64>,
+    options: &TransientOptions,
+) -> Result<Response, ResponseError> {
+    integrate(modes, loads, forces, None, period, options)
+}
+
+/// [`transient`] with the mean load for a static start given (the exact mean of a periodic
+/// excitation) or taken from the samples.
+fn integrate(
+    modes: &Modes,
+    loads: &[LoadPoint],
+    forces: &dyn Fn(f64) -> Vec<Vector3<f64>>,
+    mean: Option<Vec<Vector3<f64>>>,
     period: Option<f64>,
     options: &TransientOptions,
 ) -> Result<Response, ResponseError> {
@@ -427,50 +704,123 @@ pub fn transient(
         &options.damping,
         loads,
         &options.outputs,
+        options.statics.as_ref(),
     )?;
-    let n = basis.omega.len();
-    let accel = |p: &[f64], q: &[f64], v: &[f64]| -> Vec<f64> {
-        (0..n)
-            .map(|i| {
-                let (w, z) = (basis.omega[i], basis.zeta[i]);
-                p[i] - 2.0 * z * w * v[i] - w * w * q[i]
-            })
-            .collect()
-    };
-    let mut response = Response::empty(&options.outputs, &basis, period, times.len());
-    let (mut q, mut v) = (vec![0.0; n], vec![0.0; n]);
-    let mut p = basis.modal_forces(&forces(times[0]))?;
-    response.push(times[0], &basis, &q, &v, &accel(&p, &q, &v));
-    for w in times.windows(2) {
-        let (t0, t1) = (w[0], w[1]);
-        let p1 = basis.modal_forces(&forces(t1))?;
-        for i in 0..n {
-            (q[i], v[i]) = exact_step(
-                basis.omega[i],
-                basis.zeta[i],
-                t1 - t0,
-                q[i],
-                v[i],
-                p[i],
-                p1[i],
-            );
+    let f = sample_forces(&times, loads.len(), forces)?;
+    let p = basis.modal_forces(f.as_ref());
+    let (nt, n) = (times.len(), basis.modes());
+    let q0: Vec<f64> = match options.start {
+        Start::Rest => vec![0.0; n],
+        Start::Static => {
+            let mean = match mean {
+                Some(m) => to_row(&m, loads.len())?,
+                None => trapezoid_mean(&times, f.as_ref()),
+            };
+            let pm = basis.modal_forces(mean.as_ref());
+            (0..n)
+                .map(|i| pm[(0, i)] / (basis.omega[i] * basis.omega[i]))
+                .collect()
         }
-        p = p1;
-        response.push(t1, &basis, &q, &v, &accel(&p, &q, &v));
+    };
+    let (mut q, mut v, mut a) = (Mat::zeros(nt, n), Mat::zeros(nt, n), Mat::zeros(nt, n));
+    for i in 0..n {
+        let (w, z) = (basis.omega[i], basis.zeta[i]);
+        let step = StepCoefficients::new(w, z, options.dt);
+        let (pc, qc, vc) = (p.col(i), q.col_mut(i), v.col_mut(i));
+        let (qc, vc) = (
+            qc.try_as_col_major_mut().expect("contiguous"),
+            vc.try_as_col_major_mut().expect("contiguous"),
+        );
+        let (qs, vs) = (qc.as_slice_mut(), vc.as_slice_mut());
+        let pc = pc.try_as_col_major().expect("contiguous").as_slice();
+        let (mut x, mut y) = (q0[i], 0.0);
+        qs[0] = x;
+        for j in 1..nt {
+            (x, y) = step.step(x, y, pc[j - 1], pc[j]);
+            qs[j] = x;
+            vs[j] = y;
+        }
+        for j in 0..nt {
+            a[(j, i)] = pc[j] - 2.0 * z * w * vs[j] - w * w * qs[j];
+        }
     }
-    Ok(response)
+    Ok(Response::from_modal(
+        times,
+        &options.outputs,
+        &basis,
+        period,
+        [q, v, a],
+        f.as_ref(),
+    ))
 }
 
-/// Modal transient response to an excitation (its load points are grid ids), from rest.
+/// Load samples at `times`, samples × 3·points.
+fn sample_forces(
+    times: &[f64],
+    points: usize,
+    forces: &dyn Fn(f64) -> Vec<Vector3<f64>>,
+) -> Result<Mat<f64>, ResponseError> {
+    let mut f = Mat::zeros(times.len(), 3 * points);
+    for (j, &t) in times.iter().enumerate() {
+        let row = forces(t);
+        if row.len() != points {
+            return Err(ResponseError::LoadCount {
+                points,
+                forces: row.len(),
+            });
+        }
+        for (l, x) in row.iter().enumerate() {
+            for e in 0..3 {
+                f[(j, 3 * l + e)] = x[e];
+            }
+        }
+    }
+    Ok(f)
+}
+
+/// Forces per load point as one row (1 × 3·points).
+pub(crate) fn to_row(forces: &[Vector3<f64>], points: usize) -> Result<Mat<f64>, ResponseError> {
+    if forces.len() != points {
+        return Err(ResponseError::LoadCount {
+            points,
+            forces: forces.len(),
+        });
+    }
+    Ok(Mat::from_fn(1, 3 * points, |_, c| forces[c / 3][c % 3]))
+}
+
+/// Time average of the samples (rows) by the trapezoidal rule; the only row for one sample.
+fn trapezoid_mean(times: &[f64], f: MatRef<'_, f64>) -> Mat<f64> {
+    let span = times.last().copied().unwrap_or(0.0) - times[0];
+    Mat::from_fn(1, f.ncols(), |_, c| {
+        if times.len() < 2 || span <= 0.0 {
+            return f[(0, c)];
+        }
+        times
+            .windows(2)
+            .enumerate()
+            .map(|(j, w)| 0.5 * (w[1] - w[0]) * (f[(j, c)] + f[(j + 1, c)]))
+            .sum::<f64>()
+            / span
+    })
+}
+
+/// Modal transient response to an excitation (its load points are grid ids). A static start
+/// of a pumping excitation uses the exact mean of its waveform.
 pub fn run_transient(
     modes: &Modes,
     excitation: &Excitation,
     options: &TransientOptions,
 ) -> Result<Response, ResponseError> {
-    transient(
+    let mean = match excitation {
+        Excitation::Pumping(p) => Some(p.fourier(0).mean),
+        Excitation::Table(_) => None,
+    };
+    integrate(
         modes,
         excitation.load_points(),
         &|t| excitation.forces_at(t),
+        mean,
         excitation.period(),
         options,
     )

@@ -1,0 +1,284 @@
+//! Linear static solution K u = F of the constrained model (SOL 101 without loads from the deck),
+//! and the static flexibility between load points and output points that the dynamic response
+//! uses for its static start check and its residual-flexibility correction (docs/theory.md,
+//! "Static solution and residual flexibility").
+//!
+//! K is assembled and reduced exactly as for the modes (same SPC set, same AUTOSPC), then factored
+//! once with the modal solver's LDLᵀ ([`SymbolicPencil`] at shift σ = 0); every load case is one
+//! right-hand side of the same factor.
+
+use super::factor::SymbolicPencil;
+use super::normal_modes::Modes;
+use super::{ModalError, ModalOptions};
+use crate::fe::assembly::{assemble, AssemblyOptions};
+use crate::fe::dofs::{AssemblyError, DofMap};
+use crate::model::Model;
+use faer::sparse::linalg::matmul::sparse_dense_matmul;
+use faer::{Accum, Mat, Par};
+use nalgebra::Vector3;
+
+/// What goes wrong in a static solution.
+#[derive(Debug, thiserror::Error)]
+pub enum StaticError {
+    #[error(transparent)]
+    Assembly(#[from] AssemblyError),
+    #[error("load or output point {0} is not a grid of the model")]
+    UnknownGrid(u32),
+    #[error(
+        "the stiffness is singular at grid {node} component {component}: the model is not \
+         supported against rigid-body motion (a static solution needs SPCs)"
+    )]
+    Singular { node: u32, component: u8 },
+    #[error("the modes do not belong to this model in its current state: {0}")]
+    ModesMismatch(String),
+    #[error(transparent)]
+    Solver(#[from] ModalError),
+}
+
+/// A force at a grid, basic frame (N).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NodalForce {
+    pub node: u32,
+    pub force: Vector3<f64>,
+}
+
+/// Static displacements of several load cases: reduced unknowns, one column per case.
+#[derive(Debug, Clone)]
+pub struct StaticSolution {
+    pub dofs: DofMap,
+    pub columns: Mat<f64>,
+}
+
+impl StaticSolution {
+    /// Displacement of load case `case` at grid `node`, basic frame [ux, uy, uz, rx, ry, rz].
+    pub fn at(&self, case: usize, node: u32) -> Option<[f64; 6]> {
+        let p = self
+            .dofs
+            .point_of(node)
+            .filter(|&p| p < self.dofs.n_grids)?;
+        let col: Vec<f64> = self.columns.col(case).iter().copied().collect();
+        Some(self.dofs.grid_displacement(p, &col))
+    }
+}
+
+/// Solves K u = F for each load case (a set of nodal forces) of `model` under SPC set `spc_set`
+/// (`None`: the case control's).
+pub fn solve_static(
+    model: &Model,
+    spc_set: Option<u32>,
+    cases: &[Vec<NodalForce>],
+) -> Result<StaticSolution, StaticError> {
+    solve_with_check(model, spc_set, cases, None)
+}
+
+fn solve_with_check(
+    model: &Model,
+    spc_set: Option<u32>,
+    cases: &[Vec<NodalForce>],
+    modes: Option<&Modes>,
+) -> Result<StaticSolution, StaticError> {
+    let assembled = assemble(
+        model,
+        &AssemblyOptions {
+            spc_set,
+            mass: None,
+        },
+    )?;
+    let (k, m, dofs) = (&assembled.k, &assembled.m, assembled.dofs);
+    let n = dofs.len();
+    if let Some(modes) = modes {
+        check_modes(modes, &dofs, k)?;
+    }
+    // Generalised forces: the work of f through the basic translations of the grid.
+    let mut rhs = Mat::<f64>::zeros(n, cases.len());
+    let mut terms = Vec::new();
+    for (c, case) in cases.iter().enumerate() {
+        for load in case {
+            let p = dofs
+                .point_of(load.node)
+                .filter(|&p| p < dofs.n_grids)
+                .ok_or(StaticError::UnknownGrid(load.node))?;
+            for e in 0..3 {
+                terms.clear();
+                dofs.expand_basic(p, e, &mut terms);
+                for &(r, a) in &terms {
+                    rhs[(r, c)] += a * load.force[e];
+                }
+            }
+        }
+    }
+    let defaults = ModalOptions::default();
+    let pencil = SymbolicPencil::new(
+        k.as_ref(),
+        m.as_ref(),
+        defaults.ordering,
+        defaults.metis_min_dofs,
+    )?;
+    let singular = |dof: usize| {
+        let (node, component) = dofs.describe(dof);
+        StaticError::Singular { node, component }
+    };
+    let factor = match pencil.factor(k.as_ref(), m.as_ref(), 0.0, Par::Seq) {
+        Ok(f) => f,
+        Err(ModalError::Singular { dof, .. }) => return Err(singular(dof)),
+        Err(e) => return Err(e.into()),
+    };
+    let (pivot, dof) = factor.min_pivot();
+    if pivot <= defaults.pivot_tolerance {
+        return Err(singular(dof));
+    }
+    factor.solve_in_place(rhs.as_mut(), Par::Seq);
+    Ok(StaticSolution { dofs, columns: rhs })
+}
+
+/// The modes must have been computed on the same reduced unknowns and stiffness: same DOF count
+/// and grids, and the lowest elastic mode's φᵀKφ equal to its eigenvalue (unit generalised mass),
+/// which fails when the posture changed after `run_modal`.
+fn check_modes(
+    modes: &Modes,
+    dofs: &DofMap,
+    k: &faer::sparse::SparseColMat<usize, f64>,
+) -> Result<(), StaticError> {
+    if modes.n_dof != dofs.len() || modes.dofs.points != dofs.points {
+        return Err(StaticError::ModesMismatch(format!(
+            "{} unknowns in the modes, {} in the model",
+            modes.n_dof,
+            dofs.len()
+        )));
+    }
+    let Some(i) = modes.eigenvalues.iter().position(|&l| l > 0.0) else {
+        return Ok(());
+    };
+    let phi = modes.solution.vectors.col(i).as_mat();
+    let mut kphi = Mat::<f64>::zeros(dofs.len(), 1);
+    sparse_dense_matmul(
+        kphi.as_mut(),
+        Accum::Replace,
+        k.as_ref(),
+        phi,
+        1.0,
+        Par::Seq,
+    );
+    let rayleigh: f64 = (0..dofs.len()).map(|r| phi[(r, 0)] * kphi[(r, 0)]).sum();
+    let lambda = modes.eigenvalues[i];
+    if (rayleigh / lambda - 1.0).abs() > 1e-6 {
+        return Err(StaticError::ModesMismatch(format!(
+            "mode {}: φᵀKφ = {rayleigh:e} but λ = {lambda:e} (posture or properties changed \
+             since run_modal?)",
+            i + 1
+        )));
+    }
+    Ok(())
+}
+
+/// Static flexibility between load points and outputs: the displacement at each output (basic
+/// X Y Z) under a unit force at each load point in each basic direction.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Flexibility {
+    pub loads: Vec<u32>,
+    pub outputs: Vec<u32>,
+    /// 3·outputs × 3·loads, column-major: entry (3o + d, 3l + e) is u_d at output o for a unit
+    /// force in direction e at load point l.
+    pub values: Vec<f64>,
+}
+
+impl Flexibility {
+    /// Solves the 3·loads unit cases of `model` under the SPC set the modes were computed with,
+    /// after checking that `modes` belong to the model as it is.
+    pub fn new(
+        model: &Model,
+        modes: &Modes,
+        loads: &[u32],
+        outputs: &[u32],
+    ) -> Result<Self, StaticError> {
+        let cases: Vec<Vec<NodalForce>> = loads
+            .iter()
+            .flat_map(|&node| {
+                (0..3).map(move |e| {
+                    vec![NodalForce {
+                        node,
+                        force: Vector3::ith(e, 1.0),
+                    }]
+                })
+            })
+            .collect();
+        let solution = solve_with_check(model, modes.dofs.report.spc_set, &cases, Some(modes))?;
+        let mut values = Vec::with_capacity(9 * loads.len() * outputs.len());
+        for c in 0..cases.len() {
+            for &o in outputs {
+                let u = solution.at(c, o).ok_or(StaticError::UnknownGrid(o))?;
+                values.extend_from_slice(&u[..3]);
+            }
+        }
+        Ok(Flexibility {
+            loads: loads.to_vec(),
+            outputs: outputs.to_vec(),
+            values,
+        })
+    }
+
+    /// Entry (3o + d, 3l + e).
+    pub fn get(&self, row: usize, col: usize) -> f64 {
+        self.values[col * 3 * self.outputs.len() + row]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::bdf::read_text;
+    use std::path::Path;
+
+    /// Two springs in series, k1 to ground and k2 between grids 1 and 2, Y only: the flexibility
+    /// matrix is [[1/k1, 1/k1], [1/k1, 1/k1 + 1/k2]].
+    #[test]
+    fn series_springs_flexibility() {
+        let deck = "SOL 101\nCEND\nBEGIN BULK\nGRID,1,,0.,0.,0.,,13456\nGRID,2,,1.,0.,0.,,13456\n\
+                    CELAS2,10,400.,1,2\nCELAS2,11,100.,1,2,2,2\nCONM2,20,1,,1.\nCONM2,21,2,,1.\n\
+                    ENDDATA\n";
+        let model = read_text(Path::new("springs.bdf"), deck).unwrap().model;
+        let cases = vec![
+            vec![NodalForce {
+                node: 1,
+                force: Vector3::new(0.0, 1.0, 0.0),
+            }],
+            vec![NodalForce {
+                node: 2,
+                force: Vector3::new(0.0, 3.0, 0.0),
+            }],
+        ];
+        let s = solve_static(&model, None, &cases).unwrap();
+        let close = |a: f64, b: f64| (a - b).abs() < 1e-14 * b.abs();
+        assert!(close(s.at(0, 1).unwrap()[1], 1.0 / 400.0));
+        assert!(close(s.at(0, 2).unwrap()[1], 1.0 / 400.0));
+        assert!(close(s.at(1, 1).unwrap()[1], 3.0 / 400.0));
+        assert!(close(s.at(1, 2).unwrap()[1], 3.0 / 400.0 + 3.0 / 100.0));
+        assert!(matches!(
+            solve_static(
+                &model,
+                None,
+                &[vec![NodalForce {
+                    node: 9,
+                    force: Vector3::zeros()
+                }]]
+            ),
+            Err(StaticError::UnknownGrid(9))
+        ));
+    }
+
+    #[test]
+    fn unsupported_model_is_an_error() {
+        let deck = "SOL 101\nCEND\nBEGIN BULK\nGRID,1,,0.,0.,0.,,13456\nGRID,2,,1.,0.,0.,,13456\n\
+                    CELAS2,11,100.,1,2,2,2\nCONM2,20,1,,1.\nCONM2,21,2,,1.\nENDDATA\n";
+        let model = read_text(Path::new("free.bdf"), deck).unwrap().model;
+        let load = vec![vec![NodalForce {
+            node: 2,
+            force: Vector3::new(0.0, 1.0, 0.0),
+        }]];
+        let e = solve_static(&model, None, &load).unwrap_err();
+        assert!(
+            matches!(e, StaticError::Singular { component: 2, .. }),
+            "{e}"
+        );
+    }
+}
