@@ -102,9 +102,9 @@ pub fn periodic(
         .map(|j| period * j as f64 / options.samples_per_period as f64)
         .collect();
     let (mut q, mut v, mut a) = (
-        Mat::zeros(samples, n),
-        Mat::zeros(samples, n),
-        Mat::zeros(samples, n),
+        Mat::<f64>::zeros(samples, n),
+        Mat::<f64>::zeros(samples, n),
+        Mat::<f64>::zeros(samples, n),
     );
     let mut forces = Mat::zeros(samples, 3 * loads.len());
     for (j, &t) in times.iter().enumerate() {
@@ -127,12 +127,14 @@ pub fn periodic(
             }
         }
     }
+    let q: Vec<f64> = (0..n).flat_map(|i| q.col(i).iter().copied()).collect();
     Ok(Response::from_modal(
         times,
         &options.outputs,
         &basis,
         Some(period),
-        [q, v, a],
+        q,
+        [v.as_ref(), a.as_ref()],
         forces.as_ref(),
     ))
 }

@@ -20,7 +20,7 @@ use crate::excitation::Excitation;
 use crate::solve::normal_modes::Modes;
 use crate::solve::static_solve::Flexibility;
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, MatRef, Par};
+use faer::{Accum, Mat, MatMut, MatRef, Par};
 use nalgebra::{Matrix3, Vector3};
 use std::f64::consts::PI;
 use std::fmt::Write as _;
@@ -208,24 +208,35 @@ impl ModalBasis {
             })
             .collect::<Result<Vec<_>, _>>()?;
         let zeta = damping.ratios(&omega)?;
+        // Grid translations straight from the reduced vectors (no copy of a whole mode).
+        let point = |id: u32| modes.dofs.point_of(id).filter(|&p| p < modes.dofs.n_grids);
         let load_ids = loads
             .iter()
             .map(|p| {
                 p.name()
                     .parse::<u32>()
                     .ok()
-                    .filter(|&id| modes.shape_at(0, id).is_some())
+                    .filter(|&id| point(id).is_some())
                     .ok_or_else(|| ResponseError::UnknownLoadPoint(p.name().to_string()))
             })
             .collect::<Result<Vec<_>, _>>()?;
-        if let Some(&id) = outputs.iter().find(|&&id| modes.shape_at(0, id).is_none()) {
+        if let Some(&id) = outputs.iter().find(|&&id| point(id).is_none()) {
             return Err(ResponseError::UnknownOutput(id));
         }
         let shapes = |ids: &[u32]| {
             let mut m = Mat::<f64>::zeros(3 * ids.len(), n);
             for i in 0..n {
+                let phi = modes
+                    .solution
+                    .vectors
+                    .col(i)
+                    .try_as_col_major()
+                    .expect("owned matrices are column-major")
+                    .as_slice();
                 for (k, &id) in ids.iter().enumerate() {
-                    let s = modes.shape_at(i, id).expect("checked grid");
+                    let s = modes
+                        .dofs
+                        .grid_displacement(point(id).expect("checked grid"), phi);
                     for d in 0..3 {
                         m[(3 * k + d, i)] = s[d];
                     }
@@ -279,22 +290,52 @@ impl ModalBasis {
         p
     }
 
-    /// Physical translations at the outputs of modal values (samples × modes) → samples ×
-    /// 3·outputs; with `forces` (samples × 3·loads) the residual correction R·F is added when on.
-    pub fn physical(&self, modal: MatRef<'_, f64>, forces: Option<MatRef<'_, f64>>) -> Mat<f64> {
-        let mut u = Mat::zeros(modal.nrows(), self.at_outputs.nrows());
-        matmul(
-            u.as_mut(),
-            Accum::Replace,
-            modal,
-            self.at_outputs.transpose(),
-            1.0,
-            Par::Seq,
-        );
-        if let (Some(f), Some((_, r)), true) = (forces, &self.statics, self.correct) {
-            matmul(u.as_mut(), Accum::Add, f, r.transpose(), 1.0, Par::Seq);
+    /// Physical translations at the outputs of modal values (samples × modes) as per-output
+    /// X, Y, Z series; with `forces` (samples × 3·loads) the residual correction R·F is added
+    /// when on. Blocks of rows through one small buffer: no samples × outputs temporary.
+    pub fn physical(
+        &self,
+        modal: MatRef<'_, f64>,
+        forces: Option<MatRef<'_, f64>>,
+    ) -> Vec<[Vec<f64>; 3]> {
+        const BLOCK: usize = 1024;
+        let (rows, cols) = (modal.nrows(), self.at_outputs.nrows());
+        let mut out: Vec<[Vec<f64>; 3]> = (0..cols / 3)
+            .map(|_| std::array::from_fn(|_| Vec::with_capacity(rows)))
+            .collect();
+        let mut u = Mat::<f64>::zeros(BLOCK.min(rows), cols);
+        let residual = match (forces, &self.statics, self.correct) {
+            (Some(f), Some((_, r)), true) => Some((f, r)),
+            _ => None,
+        };
+        for start in (0..rows).step_by(BLOCK) {
+            let len = BLOCK.min(rows - start);
+            let mut block = u.as_mut().subrows_mut(0, len);
+            matmul(
+                block.as_mut(),
+                Accum::Replace,
+                modal.subrows(start, len),
+                self.at_outputs.transpose(),
+                1.0,
+                Par::Seq,
+            );
+            if let Some((f, r)) = residual {
+                matmul(
+                    block.as_mut(),
+                    Accum::Add,
+                    f.subrows(start, len),
+                    r.transpose(),
+                    1.0,
+                    Par::Seq,
+                );
+            }
+            for (o, series) in out.iter_mut().enumerate() {
+                for (d, s) in series.iter_mut().enumerate() {
+                    s.extend(block.as_ref().col(3 * o + d).iter().copied());
+                }
+            }
         }
-        u
+        out
     }
 
     /// R·f at the outputs (3·outputs) for a load pattern f (3·loads), when the correction is on.
@@ -413,49 +454,39 @@ impl ModalHistory {
 /// Periods in the default steady window.
 pub const STEADY_PERIODS: f64 = 5.0;
 
-/// Columns of a samples × 3·outputs matrix as per-output X, Y, Z series.
-fn series_of(u: &Mat<f64>, outputs: usize) -> Vec<[Vec<f64>; 3]> {
-    (0..outputs)
-        .map(|o| std::array::from_fn(|d| u.col(3 * o + d).iter().copied().collect()))
-        .collect()
-}
-
 impl Response {
-    /// The response from modal displacements, velocities and accelerations (samples × modes)
-    /// and the load samples (samples × 3·loads, for the residual correction and the static
-    /// error).
+    /// The response from modal displacements (samples × modes, column-major in `q`),
+    /// velocities and accelerations and the load samples (samples × 3·loads, for the residual
+    /// correction and the static error).
     pub(crate) fn from_modal(
         times: Vec<f64>,
         outputs: &[u32],
         basis: &ModalBasis,
         period: Option<f64>,
-        modal: [Mat<f64>; 3],
+        q: Vec<f64>,
+        [v, a]: [MatRef<'_, f64>; 2],
         forces: MatRef<'_, f64>,
     ) -> Self {
-        let [q, v, a] = modal;
-        let u = basis.physical(q.as_ref(), Some(forces));
+        let (nt, n) = (times.len(), basis.modes());
+        let qm = MatRef::from_column_major_slice(&q, nt, n);
+        let norm = |r: usize| forces.row(r).iter().map(|x| x * x).sum::<f64>();
         let largest = (0..forces.nrows())
-            .max_by(|&i, &j| {
-                let n = |r: usize| forces.row(r).iter().map(|x| x * x).sum::<f64>();
-                n(i).total_cmp(&n(j))
-            })
+            .max_by(|&i, &j| norm(i).total_cmp(&norm(j)))
             .map(|r| forces.row(r).iter().copied().collect::<Vec<f64>>());
         Response {
             points: outputs.to_vec(),
             names: outputs.iter().map(u32::to_string).collect(),
             natural_hz: basis.omega.iter().map(|w| w / (2.0 * PI)).collect(),
             period,
-            displacement: series_of(&u, outputs.len()),
-            velocity: series_of(&basis.physical(v.as_ref(), None), outputs.len()),
-            acceleration: series_of(&basis.physical(a.as_ref(), None), outputs.len()),
+            displacement: basis.physical(qm, Some(forces)),
+            velocity: basis.physical(v, None),
+            acceleration: basis.physical(a, None),
             frame: "global".into(),
             static_error: largest.and_then(|f| basis.static_error(&f)),
             residual: basis.corrected(),
             modal: ModalHistory {
-                modes: q.ncols(),
-                q: (0..q.ncols())
-                    .flat_map(|i| q.col(i).iter().copied().collect::<Vec<_>>())
-                    .collect(),
+                modes: n,
+                q,
                 shapes: None,
             },
             times,
@@ -722,26 +753,24 @@ fn integrate(
                 .collect()
         }
     };
-    let (mut q, mut v, mut a) = (Mat::zeros(nt, n), Mat::zeros(nt, n), Mat::zeros(nt, n));
+    // The modal forces become the accelerations in place: q̈ = p − 2ζωq̇ − ω²q.
+    let mut pa = p;
+    let (mut q, mut v) = (vec![0.0; nt * n], Mat::<f64>::zeros(nt, n));
     for i in 0..n {
         let (w, z) = (basis.omega[i], basis.zeta[i]);
         let step = StepCoefficients::new(w, z, options.dt);
-        let (pc, qc, vc) = (p.col(i), q.col_mut(i), v.col_mut(i));
-        let (qc, vc) = (
-            qc.try_as_col_major_mut().expect("contiguous"),
-            vc.try_as_col_major_mut().expect("contiguous"),
-        );
-        let (qs, vs) = (qc.as_slice_mut(), vc.as_slice_mut());
-        let pc = pc.try_as_col_major().expect("contiguous").as_slice();
+        let qs = &mut q[i * nt..(i + 1) * nt];
+        let vs = column(v.as_mut(), i);
+        let ps = column(pa.as_mut(), i);
         let (mut x, mut y) = (q0[i], 0.0);
         qs[0] = x;
         for j in 1..nt {
-            (x, y) = step.step(x, y, pc[j - 1], pc[j]);
+            (x, y) = step.step(x, y, ps[j - 1], ps[j]);
             qs[j] = x;
             vs[j] = y;
         }
         for j in 0..nt {
-            a[(j, i)] = pc[j] - 2.0 * z * w * vs[j] - w * w * qs[j];
+            ps[j] -= 2.0 * z * w * vs[j] + w * w * qs[j];
         }
     }
     Ok(Response::from_modal(
@@ -749,9 +778,18 @@ fn integrate(
         &options.outputs,
         &basis,
         period,
-        [q, v, a],
+        q,
+        [v.as_ref(), pa.as_ref()],
         f.as_ref(),
     ))
+}
+
+/// Column `i` of a column-major matrix as a slice.
+pub(crate) fn column(m: MatMut<'_, f64>, i: usize) -> &mut [f64] {
+    m.col_mut(i)
+        .try_as_col_major_mut()
+        .expect("owned matrices are column-major")
+        .as_slice_mut()
 }
 
 /// Load samples at `times`, samples × 3·points.
@@ -824,4 +862,54 @@ pub fn run_transient(
         excitation.period(),
         options,
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The recurrence coefficients reproduce the exact step for any state and loads, and the
+    /// undamped free step is the rotation (cos ωΔt, sin ωΔt/ω; −ω sin ωΔt, cos ωΔt).
+    #[test]
+    fn step_coefficients_are_the_exact_step() {
+        let (w, dt) = (7.3, 0.013);
+        for z in [0.0, 0.02, 0.4] {
+            let c = StepCoefficients::new(w, z, dt);
+            for (q, v, p0, p1) in [
+                (1.0, 0.0, 0.0, 0.0),
+                (0.3, -2.0, 5.0, -1.0),
+                (0.0, 0.0, 4.0, 4.0),
+            ] {
+                let (a, b) = exact_step(w, z, dt, q, v, p0, p1);
+                let (x, y) = c.step(q, v, p0, p1);
+                assert!(
+                    (a - x).abs() < 1e-14 && (b - y).abs() < 1e-13,
+                    "{z}: {a} {x} {b} {y}"
+                );
+            }
+        }
+        let c = StepCoefficients::new(w, 0.0, dt);
+        let (s, k) = (w * dt).sin_cos();
+        let expected = [[k, s / w], [-w * s, k]];
+        for r in 0..2 {
+            for col in 0..2 {
+                assert!((c.c[r][col] - expected[r][col]).abs() < 1e-14);
+            }
+        }
+        // A constant load held from its static state stays there: q = p/ω².
+        let (x, y) = c.step(2.0 / (w * w), 0.0, 2.0, 2.0);
+        assert!((x - 2.0 / (w * w)).abs() < 1e-16 && y.abs() < 1e-14);
+    }
+
+    #[test]
+    fn table_ratio_is_linear_inside_and_constant_outside() {
+        let t = [[1.0, 0.01], [2.0, 0.03], [4.0, 0.02]];
+        assert_eq!(table_ratio(&t, 0.2), 0.01);
+        assert_eq!(table_ratio(&t, 9.0), 0.02);
+        assert!((table_ratio(&t, 1.5) - 0.02).abs() < 1e-15);
+        assert!((table_ratio(&t, 3.0) - 0.025).abs() < 1e-15);
+        assert_eq!(table_ratio(&t, 2.0), 0.03);
+        assert_eq!(table_ratio(&[[3.0, 0.05]], 1.0), 0.05);
+        assert!(check_table(&t).is_ok());
+    }
 }
