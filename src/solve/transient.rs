@@ -891,10 +891,8 @@ mod tests {
         let c = StepCoefficients::new(w, 0.0, dt);
         let (s, k) = (w * dt).sin_cos();
         let expected = [[k, s / w], [-w * s, k]];
-        for r in 0..2 {
-            for col in 0..2 {
-                assert!((c.c[r][col] - expected[r][col]).abs() < 1e-14);
-            }
+        for (row, want) in c.c.iter().zip(&expected) {
+            assert!((row[0] - want[0]).abs() < 1e-14 && (row[1] - want[1]).abs() < 1e-14);
         }
         // A constant load held from its static state stays there: q = p/ω².
         let (x, y) = c.step(2.0 / (w * w), 0.0, 2.0, 2.0);
