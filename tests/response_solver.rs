@@ -622,3 +622,67 @@ fn rhai_response_options_frf_and_vtk() {
         assert!(e.contains(message), "{call}: {e}");
     }
 }
+
+/// The `frame` option in scripts: the same run written in the global frame and in the frame of
+/// boom2 at the "raised" posture (slew 30°, boom2 at 20°), compared through the analytic axes.
+#[test]
+fn rhai_frame_option_resolves_outputs_in_the_boom_frame() {
+    use boomdyn::script::new_engine;
+    use std::sync::atomic::AtomicBool;
+    let dir = tempfile::tempdir().unwrap();
+    let deck = three_body::DECK.replace("ENDDATA", "SPC1,1,123456,1,11\nENDDATA");
+    std::fs::write(dir.path().join("three_body.bdf"), deck).unwrap();
+    std::fs::write(dir.path().join("boom.toml"), three_body::BOOM_TOML).unwrap();
+    std::fs::write(
+        dir.path().join("loads.csv"),
+        "t,33.fx,33.fy,33.fz\n0,0,0,0\n0.05,300,-200,500\n10,300,-200,500\n",
+    )
+    .unwrap();
+    let d = dir.path().display();
+    let script = format!(
+        r#"let m = load_model("{d}/three_body.bdf");
+           set_posture(m, "raised");
+           let modes = run_modal(m, #{{ count: 4 }});
+           let exc = load_excitation("{d}/loads.csv");
+           for f in ["global", "boom2"] {{
+               let r = run_transient(m, exc, #{{ modes: modes, dt: 0.01, duration: 0.3,
+                   damping: 0.03, outputs: ["tip"], frame: f, residual: true }});
+               r.to_csv(`{d}/${{f}}.csv`, #{{ quantities: ["u", "a"] }});
+           }}
+           let e = "";
+           try {{ run_transient(m, exc, #{{ modes: modes, dt: 0.01, duration: 0.3, damping: 0.03,
+               outputs: ["tip"], frame: "chassis" }}); }} catch (err) {{ e = `${{err}}`; }}
+           e"#
+    );
+    let engine = new_engine(Arc::new(AtomicBool::new(false)));
+    let message: String = engine.eval(&script).unwrap();
+    assert!(
+        message.contains("argument `frame` must be \"global\" or a boom arm or the turntable"),
+        "{message}"
+    );
+    let read = |name: &str| -> Vec<Vec<f64>> {
+        let text = std::fs::read_to_string(dir.path().join(name)).unwrap();
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|x| x.parse().unwrap()).collect())
+            .collect()
+    };
+    let (global, local) = (read("global.csv"), read("boom2.csv"));
+    let (slew, a2) = (30f64.to_radians(), 20f64.to_radians());
+    let x = Vector3::new(a2.cos() * slew.cos(), a2.cos() * slew.sin(), a2.sin());
+    let y = Vector3::new(-slew.sin(), slew.cos(), 0.0);
+    let axes = [x, y, x.cross(&y)];
+    let mut scale: f64 = 0.0;
+    let mut worst: f64 = 0.0;
+    for (g, l) in global.iter().zip(&local) {
+        for block in [1, 4] {
+            let u = Vector3::new(g[block], g[block + 1], g[block + 2]);
+            scale = scale.max(u.norm());
+            for (k, axis) in axes.iter().enumerate() {
+                worst = worst.max((l[block + k] - axis.dot(&u)).abs());
+            }
+        }
+    }
+    println!("frame boom2 vs projected global: max difference {worst:.1e} (scale {scale:.1e})");
+    assert!(scale > 0.0 && worst < 1e-12 * scale);
+}
