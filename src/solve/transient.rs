@@ -279,15 +279,20 @@ impl ModalBasis {
     /// Modal forces of load samples: `forces` (samples × 3·loads) times Φ_L → samples × modes.
     pub fn modal_forces(&self, forces: MatRef<'_, f64>) -> Mat<f64> {
         let mut p = Mat::zeros(forces.nrows(), self.modes());
+        self.modal_forces_into(forces, p.as_mut());
+        p
+    }
+
+    /// [`Self::modal_forces`] written into `p` (samples × modes).
+    pub fn modal_forces_into(&self, forces: MatRef<'_, f64>, p: MatMut<'_, f64>) {
         matmul(
-            p.as_mut(),
+            p,
             Accum::Replace,
             forces,
             self.at_loads.as_ref(),
             1.0,
             Par::Seq,
         );
-        p
     }
 
     /// Physical translations at the outputs of modal values (samples × modes) as per-output
@@ -346,6 +351,11 @@ impl ModalBasis {
                 .map(|i| (0..f.len()).map(|j| r[(i, j)] * f[j]).sum())
                 .collect(),
         )
+    }
+
+    /// Whether the static flexibility is known.
+    pub fn has_statics(&self) -> bool {
+        self.statics.is_some()
     }
 
     /// Whether displacements include the residual correction.
@@ -469,10 +479,13 @@ impl Response {
     ) -> Self {
         let (nt, n) = (times.len(), basis.modes());
         let qm = MatRef::from_column_major_slice(&q, nt, n);
-        let norm = |r: usize| forces.row(r).iter().map(|x| x * x).sum::<f64>();
-        let largest = (0..forces.nrows())
-            .max_by(|&i, &j| norm(i).total_cmp(&norm(j)))
-            .map(|r| forces.row(r).iter().copied().collect::<Vec<f64>>());
+        let static_error = basis.has_statics().then(|| {
+            let norm = |r: usize| forces.row(r).iter().map(|x| x * x).sum::<f64>();
+            let largest = (0..forces.nrows()).max_by(|&i, &j| norm(i).total_cmp(&norm(j)));
+            largest.and_then(|r| {
+                basis.static_error(&forces.row(r).iter().copied().collect::<Vec<f64>>())
+            })
+        });
         Response {
             points: outputs.to_vec(),
             names: outputs.iter().map(u32::to_string).collect(),
@@ -482,7 +495,7 @@ impl Response {
             velocity: basis.physical(v, None),
             acceleration: basis.physical(a, None),
             frame: "global".into(),
-            static_error: largest.and_then(|f| basis.static_error(&f)),
+            static_error: static_error.flatten(),
             residual: basis.corrected(),
             modal: ModalHistory {
                 modes: n,
@@ -738,8 +751,12 @@ fn integrate(
         options.statics.as_ref(),
     )?;
     let f = sample_forces(&times, loads.len(), forces)?;
-    let p = basis.modal_forces(f.as_ref());
     let (nt, n) = (times.len(), basis.modes());
+    let mut pa = vec![0.0; nt * n];
+    basis.modal_forces_into(
+        f.as_ref(),
+        MatMut::from_column_major_slice_mut(&mut pa, nt, n),
+    );
     let q0: Vec<f64> = match options.start {
         Start::Rest => vec![0.0; n],
         Start::Static => {
@@ -753,24 +770,43 @@ fn integrate(
                 .collect()
         }
     };
-    // The modal forces become the accelerations in place: q̈ = p − 2ζωq̇ − ω²q.
-    let mut pa = p;
-    let (mut q, mut v) = (vec![0.0; nt * n], Mat::<f64>::zeros(nt, n));
-    for i in 0..n {
-        let (w, z) = (basis.omega[i], basis.zeta[i]);
-        let step = StepCoefficients::new(w, z, options.dt);
-        let qs = &mut q[i * nt..(i + 1) * nt];
-        let vs = column(v.as_mut(), i);
-        let ps = column(pa.as_mut(), i);
-        let (mut x, mut y) = (q0[i], 0.0);
-        qs[0] = x;
-        for j in 1..nt {
-            (x, y) = step.step(x, y, ps[j - 1], ps[j]);
-            qs[j] = x;
-            vs[j] = y;
+    // The modal forces become the accelerations in place: q̈ = p − 2ζωq̇ − ω²q. Modes go
+    // through the recurrence LANES at a time: independent chains hide the step's latency.
+    let (mut q, mut v) = (vec![0.0; nt * n], vec![0.0; nt * n]);
+    const LANES: usize = 4;
+    for (g, ((qg, vg), pg)) in q
+        .chunks_mut(LANES * nt)
+        .zip(v.chunks_mut(LANES * nt))
+        .zip(pa.chunks_mut(LANES * nt))
+        .enumerate()
+    {
+        let modes: Vec<usize> = (g * LANES..(g * LANES + LANES).min(n)).collect();
+        let steps: Vec<StepCoefficients> = modes
+            .iter()
+            .map(|&i| StepCoefficients::new(basis.omega[i], basis.zeta[i], options.dt))
+            .collect();
+        let mut state: Vec<(f64, f64)> = modes.iter().map(|&i| (q0[i], 0.0)).collect();
+        for (k, &i) in modes.iter().enumerate() {
+            qg[k * nt] = q0[i];
         }
-        for j in 0..nt {
-            ps[j] -= 2.0 * z * w * vs[j] + w * w * qs[j];
+        for j in 1..nt {
+            for (k, (x, y)) in state.iter_mut().enumerate() {
+                let c = k * nt + j;
+                (*x, *y) = steps[k].step(*x, *y, pg[c - 1], pg[c]);
+                qg[c] = *x;
+                vg[c] = *y;
+            }
+        }
+        for (k, &i) in modes.iter().enumerate() {
+            let (w, z) = (basis.omega[i], basis.zeta[i]);
+            let col = k * nt..(k + 1) * nt;
+            for ((a, &x), &y) in pg[col.clone()]
+                .iter_mut()
+                .zip(&qg[col.clone()])
+                .zip(&vg[col])
+            {
+                *a -= 2.0 * z * w * y + w * w * x;
+            }
         }
     }
     Ok(Response::from_modal(
@@ -779,17 +815,12 @@ fn integrate(
         &basis,
         period,
         q,
-        [v.as_ref(), pa.as_ref()],
+        [
+            MatRef::from_column_major_slice(&v, nt, n),
+            MatRef::from_column_major_slice(&pa, nt, n),
+        ],
         f.as_ref(),
     ))
-}
-
-/// Column `i` of a column-major matrix as a slice.
-pub(crate) fn column(m: MatMut<'_, f64>, i: usize) -> &mut [f64] {
-    m.col_mut(i)
-        .try_as_col_major_mut()
-        .expect("owned matrices are column-major")
-        .as_slice_mut()
 }
 
 /// Load samples at `times`, samples × 3·points.

@@ -18,17 +18,34 @@ use std::time::Instant;
 
 const ELEMENTS: u32 = 100;
 
-/// Best and median of `runs` timings of `f` in ms.
-fn time(runs: usize, mut f: impl FnMut()) -> (f64, f64) {
-    let mut t: Vec<f64> = (0..runs)
+/// CPU time of this thread in ms (CLOCK_THREAD_CPUTIME_ID): less disturbed than wall time on a
+/// shared machine.
+fn cpu_ms() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec through the valid pointer.
+    let ok = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) } == 0;
+    if ok {
+        t.tv_sec as f64 * 1e3 + t.tv_nsec as f64 * 1e-6
+    } else {
+        f64::NAN
+    }
+}
+
+/// Best and median wall time and best CPU time of `runs` runs of `f`, in ms.
+fn time(runs: usize, mut f: impl FnMut()) -> (f64, f64, f64) {
+    let (mut wall, mut cpu): (Vec<f64>, Vec<f64>) = (0..runs)
         .map(|_| {
-            let s = Instant::now();
+            let (s, c) = (Instant::now(), cpu_ms());
             f();
-            s.elapsed().as_secs_f64() * 1e3
+            (s.elapsed().as_secs_f64() * 1e3, cpu_ms() - c)
         })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    (t[0], t[runs / 2])
+        .unzip();
+    wall.sort_by(f64::total_cmp);
+    cpu.sort_by(f64::total_cmp);
+    (wall[0], wall[runs / 2], cpu[0])
 }
 
 fn main() {
@@ -76,13 +93,13 @@ fn main() {
         start: Start::Rest,
         statics: None,
     };
-    let (best, median) = time(9, || {
+    let (best, median, cpu) = time(9, || {
         let r = run_transient(&modes, &exc, &options).expect("transient");
         assert_eq!(r.times.len(), steps + 1);
     });
     println!(
         "run_transient: 50 modes, {steps} steps, 10 load points, 10 outputs: best {best:.2} ms, \
-         median {median:.2} ms"
+         median {median:.2} ms, best CPU {cpu:.2} ms"
     );
     let loads: Vec<HarmonicLoad> = grids
         .iter()
@@ -104,12 +121,12 @@ fn main() {
         outputs: grids,
         statics: None,
     };
-    let (best, median) = time(21, || {
+    let (best, median, cpu) = time(21, || {
         let h = frf(&modes, &loads, &frf_options).expect("frf");
         assert_eq!(h.frequencies_hz.len(), 200);
     });
     println!(
         "frf: 50 modes, 200 frequencies, 10 loads, 10 outputs: best {best:.3} ms, median \
-         {median:.3} ms"
+         {median:.3} ms, best CPU {cpu:.3} ms"
     );
 }
