@@ -14,7 +14,7 @@ use crate::fe::assembly::{assemble, AssemblyOptions};
 use crate::fe::dofs::{AssemblyError, DofMap};
 use crate::model::Model;
 use faer::sparse::linalg::matmul::sparse_dense_matmul;
-use faer::{Accum, Mat, Par};
+use faer::{Accum, Mat, MatRef, Par};
 use nalgebra::Vector3;
 
 /// What goes wrong in a static solution.
@@ -52,13 +52,19 @@ pub struct StaticSolution {
 impl StaticSolution {
     /// Displacement of load case `case` at grid `node`, basic frame [ux, uy, uz, rx, ry, rz].
     pub fn at(&self, case: usize, node: u32) -> Option<[f64; 6]> {
-        let p = self
-            .dofs
-            .point_of(node)
-            .filter(|&p| p < self.dofs.n_grids)?;
-        let col: Vec<f64> = self.columns.col(case).iter().copied().collect();
-        Some(self.dofs.grid_displacement(p, &col))
+        grid_value(&self.dofs, self.columns.as_ref(), case, node)
     }
+}
+
+/// Column `case` of reduced values at grid `node`, basic frame.
+fn grid_value(dofs: &DofMap, columns: MatRef<'_, f64>, case: usize, node: u32) -> Option<[f64; 6]> {
+    let p = dofs.point_of(node).filter(|&p| p < dofs.n_grids)?;
+    let col = columns
+        .col(case)
+        .try_as_col_major()
+        .expect("owned matrices are column-major")
+        .as_slice();
+    Some(dofs.grid_displacement(p, col))
 }
 
 /// Solves K u = F for each load case (a set of nodal forces) of `model` under SPC set `spc_set`
@@ -68,15 +74,38 @@ pub fn solve_static(
     spc_set: Option<u32>,
     cases: &[Vec<NodalForce>],
 ) -> Result<StaticSolution, StaticError> {
-    solve_with_check(model, spc_set, cases, None)
+    let mut columns = Mat::<f64>::zeros(0, 0);
+    let dofs = solve_cases(
+        model,
+        spc_set,
+        cases,
+        None,
+        cases.len().max(1),
+        &mut |_, _, u| {
+            columns = u.to_owned();
+            Ok(())
+        },
+    )?;
+    Ok(StaticSolution { dofs, columns })
 }
 
-fn solve_with_check(
+/// Receives a block of solutions: first case index, DOF map, reduced solutions (one column per
+/// case).
+type Visit<'a> = dyn FnMut(usize, &DofMap, MatRef<'_, f64>) -> Result<(), StaticError> + 'a;
+
+/// Right-hand sides solved together: bounds the memory of many load cases on a large model.
+const BLOCK: usize = 24;
+
+/// Factors K once and hands the solutions of the cases to `visit` in blocks of `block` columns
+/// (first case index, DOF map, reduced solutions); returns the DOF map.
+fn solve_cases(
     model: &Model,
     spc_set: Option<u32>,
     cases: &[Vec<NodalForce>],
     modes: Option<&Modes>,
-) -> Result<StaticSolution, StaticError> {
+    block: usize,
+    visit: &mut Visit<'_>,
+) -> Result<DofMap, StaticError> {
     let assembled = assemble(
         model,
         &AssemblyOptions {
@@ -88,24 +117,6 @@ fn solve_with_check(
     let n = dofs.len();
     if let Some(modes) = modes {
         check_modes(modes, &dofs, k)?;
-    }
-    // Generalised forces: the work of f through the basic translations of the grid.
-    let mut rhs = Mat::<f64>::zeros(n, cases.len());
-    let mut terms = Vec::new();
-    for (c, case) in cases.iter().enumerate() {
-        for load in case {
-            let p = dofs
-                .point_of(load.node)
-                .filter(|&p| p < dofs.n_grids)
-                .ok_or(StaticError::UnknownGrid(load.node))?;
-            for e in 0..3 {
-                terms.clear();
-                dofs.expand_basic(p, e, &mut terms);
-                for &(r, a) in &terms {
-                    rhs[(r, c)] += a * load.force[e];
-                }
-            }
-        }
     }
     let defaults = ModalOptions::default();
     let pencil = SymbolicPencil::new(
@@ -127,8 +138,29 @@ fn solve_with_check(
     if pivot <= defaults.pivot_tolerance {
         return Err(singular(dof));
     }
-    factor.solve_in_place(rhs.as_mut(), Par::Seq);
-    Ok(StaticSolution { dofs, columns: rhs })
+    let mut terms = Vec::new();
+    for (b, chunk) in cases.chunks(block).enumerate() {
+        // Generalised forces: the work of f through the basic translations of the grid.
+        let mut rhs = Mat::<f64>::zeros(n, chunk.len());
+        for (c, case) in chunk.iter().enumerate() {
+            for load in case {
+                let p = dofs
+                    .point_of(load.node)
+                    .filter(|&p| p < dofs.n_grids)
+                    .ok_or(StaticError::UnknownGrid(load.node))?;
+                for e in 0..3 {
+                    terms.clear();
+                    dofs.expand_basic(p, e, &mut terms);
+                    for &(r, a) in &terms {
+                        rhs[(r, c)] += a * load.force[e];
+                    }
+                }
+            }
+        }
+        factor.solve_in_place(rhs.as_mut(), Par::Seq);
+        visit(b * block, &dofs, rhs.as_ref())?;
+    }
+    Ok(dofs)
 }
 
 /// The modes must have been computed on the same reduced unknowns and stiffness: same DOF count
@@ -202,14 +234,25 @@ impl Flexibility {
                 })
             })
             .collect();
-        let solution = solve_with_check(model, modes.dofs.report.spc_set, &cases, Some(modes))?;
-        let mut values = Vec::with_capacity(9 * loads.len() * outputs.len());
-        for c in 0..cases.len() {
-            for &o in outputs {
-                let u = solution.at(c, o).ok_or(StaticError::UnknownGrid(o))?;
-                values.extend_from_slice(&u[..3]);
-            }
-        }
+        let rows = 3 * outputs.len();
+        let mut values = vec![0.0; rows * cases.len()];
+        solve_cases(
+            model,
+            modes.dofs.report.spc_set,
+            &cases,
+            Some(modes),
+            BLOCK,
+            &mut |first, dofs, u| {
+                for c in 0..u.ncols() {
+                    for (o, &id) in outputs.iter().enumerate() {
+                        let v = grid_value(dofs, u, c, id).ok_or(StaticError::UnknownGrid(id))?;
+                        let at = (first + c) * rows + 3 * o;
+                        values[at..at + 3].copy_from_slice(&v[..3]);
+                    }
+                }
+                Ok(())
+            },
+        )?;
         Ok(Flexibility {
             loads: loads.to_vec(),
             outputs: outputs.to_vec(),
@@ -253,6 +296,17 @@ mod tests {
         assert!(close(s.at(0, 2).unwrap()[1], 1.0 / 400.0));
         assert!(close(s.at(1, 1).unwrap()[1], 3.0 / 400.0));
         assert!(close(s.at(1, 2).unwrap()[1], 3.0 / 400.0 + 3.0 / 100.0));
+        // Solved one case per block: the same columns, handed over with their case index.
+        let mut seen = Vec::new();
+        solve_cases(&model, None, &cases, None, 1, &mut |first, dofs, u| {
+            seen.push((first, grid_value(dofs, u, 0, 2).unwrap()[1]));
+            Ok(())
+        })
+        .unwrap();
+        assert_eq!(
+            seen,
+            vec![(0, s.at(0, 2).unwrap()[1]), (1, s.at(1, 2).unwrap()[1])]
+        );
         assert!(matches!(
             solve_static(
                 &model,
