@@ -17,7 +17,9 @@ use boomdyn::script::new_engine;
 use boomdyn::script::response::ResponseHandle;
 use boomdyn::solve::normal_modes::{normal_modes, Modes, ModesRequest};
 use boomdyn::solve::periodic::{run_periodic, PeriodicOptions};
-use boomdyn::solve::transient::{run_transient, Damping, Response, TransientOptions};
+use boomdyn::solve::transient::{
+    run_transient, Damping, ModalHistory, Response, Start, TransientOptions,
+};
 use nalgebra::{Complex, Vector3};
 use plotters::style::RGBColor;
 use rhai::Dynamic;
@@ -43,6 +45,14 @@ fn response(times: Vec<f64>, x: Vec<f64>, period: Option<f64>, natural_hz: Vec<f
         displacement: vec![[x.clone(), x.clone(), x]],
         velocity: vec![[zero.clone(), zero.clone(), zero.clone()]],
         acceleration: vec![[zero.clone(), zero.clone(), zero]],
+        frame: "global".into(),
+        static_error: None,
+        residual: false,
+        modal: ModalHistory {
+            modes: 0,
+            q: vec![],
+            shapes: None,
+        },
     }
 }
 
@@ -212,6 +222,7 @@ fn pumped_spring_mass() -> (Response, Excitation, [f64; 3]) {
             outputs: vec![1],
             periods: 8,
             samples_per_period: 256,
+            statics: None,
         },
     )
     .unwrap()
@@ -370,6 +381,8 @@ fn peaks_of_a_long_transient_run_match_the_periodic_steady_state() {
             duration: 60.0 / F,
             damping: Damping::Ratio(0.02),
             outputs: vec![1],
+            start: Start::Rest,
+            statics: None,
         },
     )
     .unwrap();
@@ -603,7 +616,7 @@ fn script_functions() {
         ),
         (
             r#"r.peaks("mast", "z", 3)"#,
-            "peaks: argument `point` must be one of the response's outputs (tip), got mast",
+            "peaks: argument `point` must be one of the outputs (tip), got mast",
         ),
         (
             r#"r.peaks("tip", "w", 3)"#,
