@@ -56,6 +56,16 @@ enum Command {
         /// one, otherwise a string. Repeatable.
         #[arg(long = "set", value_name = "NAME=VALUE", value_parser = run::parse_set)]
         set: Vec<(String, run::Constant)>,
+        /// Do only shard K of N of every sweep() in the script (conditions split into N
+        /// contiguous blocks); the parts go to the sweep's out_dir for `boomdyn merge`.
+        #[arg(long, value_name = "K/N")]
+        shard: Option<boomdyn::solve::sweep::Shard>,
+    },
+    /// Merge the parts of the sharded sweeps in OUT_DIR (OUT_DIR/parts/) into OUT_DIR/<name>.csv
+    /// and OUT_DIR/<name>.md.
+    Merge {
+        /// The out_dir the sweep wrote its parts to.
+        out_dir: PathBuf,
     },
     /// Interactive session (reads stdin line by line when it is not a terminal).
     Repl,
@@ -219,6 +229,15 @@ fn generate(spec: &Path, output: &Path) -> Result<()> {
     Ok(())
 }
 
+fn merge(out_dir: &Path) -> Result<()> {
+    let written = boomdyn::solve::sweep::merge(out_dir)
+        .with_context(|| format!("cannot merge the sweep parts in {}", out_dir.display()))?;
+    for path in written {
+        println!("{}", path.display());
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
@@ -230,15 +249,16 @@ fn main() -> ExitCode {
             vtk,
             csv,
         } => modes(deck, *count, *json, vtk.as_deref(), csv.as_deref()),
-        Command::Run { script, set } => {
+        Command::Run { script, set, shard } => {
             // Printed as rendered: it starts with `script.rhai:LINE:COL:`, as compilers do.
-            if let Err(e) = run::run_file(script, set.clone()) {
+            if let Err(e) = run::run_file(script, set.clone(), *shard) {
                 eprintln!("{e}");
                 return ExitCode::FAILURE;
             }
             Ok(())
         }
         Command::Repl => boomdyn::repl::run(),
+        Command::Merge { out_dir } => merge(out_dir),
         Command::Generate { spec, output } => generate(spec, output),
     };
     match result {

@@ -4,16 +4,25 @@
 //! by line with the same evaluation and the same multi-line rule, so sessions can be scripted and
 //! tested (`echo '1 + 2' | boomdyn repl` prints `3`).
 
+mod completion;
+
+pub use completion::Completions;
+
 use crate::script::{apply_limits, new_engine, render, Sources};
 use anyhow::{bail, Context, Result};
 use rhai::{Array, Dynamic, Engine, EvalAltResult, LexError, Map, ParseErrorType, Scope, AST};
+use rustyline::completion::{Completer, Pair};
 use rustyline::error::ReadlineError;
+use rustyline::highlight::Highlighter;
+use rustyline::hint::{Hint, Hinter};
 use rustyline::history::DefaultHistory;
 use rustyline::validate::{ValidationContext, ValidationResult, Validator};
-use rustyline::{Cmd, Completer, Editor, EventHandler, Helper, Highlighter, Hinter};
+use rustyline::{Cmd, Editor, EventHandler, Helper};
 use rustyline::{KeyCode, KeyEvent, Modifiers};
+use std::borrow::Cow;
 use std::io::{BufRead, IsTerminal};
 use std::path::PathBuf;
+use std::rc::Rc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
@@ -200,9 +209,58 @@ impl Completeness {
     }
 }
 
-#[derive(Helper, Completer, Hinter, Highlighter)]
+#[derive(Helper)]
 struct InputHelper {
     completeness: Completeness,
+    completions: Rc<Completions>,
+}
+
+impl Completer for InputHelper {
+    type Candidate = Pair;
+
+    fn complete(
+        &self,
+        line: &str,
+        pos: usize,
+        _: &rustyline::Context<'_>,
+    ) -> rustyline::Result<(usize, Vec<Pair>)> {
+        let (start, names) = self.completions.complete(line, pos);
+        let pairs = names
+            .into_iter()
+            .map(|n| Pair {
+                display: n.clone(),
+                replacement: n,
+            })
+            .collect();
+        Ok((start, pairs))
+    }
+}
+
+/// A signature shown after the input; it is not text to insert (→ does not accept it).
+struct SignatureHint(String);
+
+impl Hint for SignatureHint {
+    fn display(&self) -> &str {
+        &self.0
+    }
+    fn completion(&self) -> Option<&str> {
+        None
+    }
+}
+
+impl Hinter for InputHelper {
+    type Hint = SignatureHint;
+
+    fn hint(&self, line: &str, pos: usize, _: &rustyline::Context<'_>) -> Option<SignatureHint> {
+        self.completions.hint(line, pos).map(SignatureHint)
+    }
+}
+
+impl Highlighter for InputHelper {
+    /// Hints dimmed, so they do not read as typed text.
+    fn highlight_hint<'h>(&self, hint: &'h str) -> Cow<'h, str> {
+        Cow::Owned(format!("\x1b[2m{hint}\x1b[0m"))
+    }
 }
 
 impl Validator for InputHelper {
@@ -222,8 +280,10 @@ fn interactive(session: &mut Session) -> Result<()> {
         .auto_add_history(false)
         .build();
     let mut editor: Editor<InputHelper, DefaultHistory> = Editor::with_config(config)?;
+    let completions = Rc::new(Completions::new(&session.engine));
     editor.set_helper(Some(InputHelper {
         completeness: Completeness::new(),
+        completions: completions.clone(),
     }));
     editor.bind_sequence(
         KeyEvent(KeyCode::Enter, Modifiers::ALT),
@@ -258,6 +318,7 @@ fn interactive(session: &mut Session) -> Result<()> {
                 if session.handle(&input) == Flow::Quit {
                     break;
                 }
+                completions.update(&session.scope);
             }
             Err(ReadlineError::Interrupted) => continue,
             Err(ReadlineError::Eof) => break,

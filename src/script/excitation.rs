@@ -7,6 +7,7 @@ use super::options::{describe_value, to_number, Options};
 use super::Registry;
 use crate::excitation::route::{LoadPoint, Route};
 use crate::excitation::{plot, Excitation, PipeExcitation, PumpingCondition};
+use crate::solve::sweep::pipe_load_points;
 use nalgebra::Vector3;
 use rhai::plugin::*;
 use rhai::{Array, Map};
@@ -190,18 +191,7 @@ fn model_excitation(
                 "the model has no [pipe] (pipe centre-line nodes) in a boom.toml beside its deck",
             )
         })?;
-    let points = pipe
-        .nodes
-        .iter()
-        .map(|&id| {
-            loaded
-                .model
-                .nodes
-                .get(id)
-                .map(|n| (LoadPoint::node(id), n.position))
-                .ok_or_else(|| failed(F, format!("[pipe] node {id} is not a grid of the model")))
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let points = pipe_load_points(&loaded.model, pipe).map_err(|e| failed(F, e))?;
     let radii = radii_from(F, options)?.unwrap_or_else(|| vec![pipe.radius]);
     let condition = condition_from(F, &o)?;
     Excitation::from_route(&points, &radii, &condition)
@@ -305,9 +295,86 @@ fn list(names: &[LoadPoint]) -> String {
     format!("{}{more}", shown.join(", "))
 }
 
+/// Samples at which the peak forces are read: one period at 2000 points for a pumping
+/// excitation (its stages are plateaus, so the peaks are sampled exactly), the rows of a table
+/// (linear between rows, so its peaks are at rows).
+fn peak_samples(exc: &Excitation) -> Vec<f64> {
+    match exc {
+        Excitation::Pumping(p) => {
+            let period = p.waveform().period();
+            (0..2000).map(|k| period * k as f64 / 2000.0).collect()
+        }
+        Excitation::Table(t) => t.times.clone(),
+    }
+}
+
+/// The text of `exc.summary()`.
+fn summary_text(exc: &ExcitationHandle) -> String {
+    use std::fmt::Write as _;
+    let mut out = exc.describe() + "\n";
+    if let Excitation::Pumping(p) = &*exc.0 {
+        let w = p.waveform();
+        let _ = writeln!(
+            out,
+            "period {:.4} s (reversing {:.4} s, ramps {:.4} s each), flow {:.5} m³/s, \
+             plug velocity {:.4} m/s",
+            w.period(),
+            w.reversing_time(),
+            w.ramp_time(),
+            p.flow_rate(),
+            p.stage_forces().velocities[0]
+        );
+    }
+    let points = exc.0.load_points();
+    // Peak |component| and |F| per load point over the samples.
+    let mut peaks = vec![[0.0f64; 4]; points.len()];
+    for t in peak_samples(&exc.0) {
+        for (peak, f) in peaks.iter_mut().zip(exc.0.forces_at(t)) {
+            for (k, v) in [f.x, f.y, f.z, f.norm()].iter().enumerate() {
+                peak[k] = peak[k].max(v.abs());
+            }
+        }
+    }
+    let width = points
+        .iter()
+        .map(|p| p.name().len())
+        .max()
+        .unwrap_or(0)
+        .max(10);
+    let _ = writeln!(
+        out,
+        "{:<width$} {:>13} {:>13} {:>13} {:>13}",
+        "load point", "peak |fx| N", "peak |fy| N", "peak |fz| N", "peak |F| N"
+    );
+    for (p, k) in points.iter().zip(&peaks) {
+        let _ = writeln!(
+            out,
+            "{:<width$} {:>13.4e} {:>13.4e} {:>13.4e} {:>13.4e}",
+            p.name(),
+            k[0],
+            k[1],
+            k[2],
+            k[3]
+        );
+    }
+    out
+}
+
 #[export_module]
 mod api {
     use super::*;
+
+    /// A description to read: the kind of excitation, its condition (pressure, frequency,
+    /// period, reversing and ramp times, flow rate) and, per load point, the peak force
+    /// components and magnitude (N) over a period (a table: over its rows).
+    ///
+    /// ```rhai
+    /// print(exc.summary());
+    /// ```
+    #[rhai_fn(pure)]
+    pub fn summary(exc: &mut ExcitationHandle) -> String {
+        summary_text(exc)
+    }
 
     /// The pumping excitation of a bare pipe route (papers/000 §3, eq. 14–28).
     ///

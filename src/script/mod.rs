@@ -35,6 +35,7 @@
 pub mod error;
 pub mod excitation;
 mod help;
+mod inspect;
 mod json;
 mod kinematics;
 pub mod modal;
@@ -43,6 +44,7 @@ mod options;
 mod posture;
 pub mod response;
 pub mod run;
+pub mod sweep;
 
 pub use error::{render, Sources};
 pub use model::ModelHandle;
@@ -63,16 +65,23 @@ pub fn new_engine(cancel: Arc<AtomicBool>) -> Engine {
     model::register(&mut registry);
     kinematics::register(&mut registry);
     posture::register(&mut registry);
+    inspect::register(&mut registry);
     excitation::register(&mut registry);
     json::register(&mut registry);
     modal::register(&mut registry);
     response::register(&mut registry);
+    sweep::register(&mut registry);
     let mut engine = registry.finish();
     apply_limits(&mut engine);
     // Undefined variables fail when the script is compiled, not after an hour of solving.
     engine.set_strict_variables(true);
     // A misspelt map field (`r.ampltude`) is an error rather than a silent `()`.
     engine.set_fail_on_invalid_map_property(true);
+    // Long Rust calls (sweeps) poll the same flag between their steps.
+    engine.set_default_tag(rhai::Dynamic::from(sweep::SweepContext {
+        cancel: cancel.clone(),
+        shard: None,
+    }));
     engine.on_progress(move |_| {
         cancel
             .load(Ordering::Relaxed)

@@ -183,6 +183,20 @@ mod api {
         s
     }
 
+    /// What `print(modes)` and the REPL show: the mode count and the table of `modes.table()`.
+    ///
+    /// ```rhai
+    /// print(modes);
+    /// ```
+    #[rhai_fn(name = "to_string", pure)]
+    pub fn to_string(modes: &mut ModesHandle) -> String {
+        format!(
+            "Modes: {} modes\n{}",
+            modes.0.eigenvalues.len(),
+            table(modes)
+        )
+    }
+
     /// Writes the model with every mode shape (translations) as a ParaView .vtu file.
     ///
     /// ```rhai

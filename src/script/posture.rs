@@ -17,7 +17,7 @@ pub(super) fn register(registry: &mut Registry) {
     );
 }
 
-fn kinematics<'a>(
+pub(super) fn kinematics<'a>(
     function: &str,
     loaded: &'a LoadedModel,
 ) -> Result<&'a Kinematics, Box<EvalAltResult>> {
@@ -36,44 +36,42 @@ fn numbers(function: &str, key: &str, value: &Dynamic) -> Result<Vec<f64>, Box<E
         .ok_or_else(|| bad_argument(function, key, "an array of numbers", value))
 }
 
-fn posture_from_map(spec: &Map) -> Result<Posture, Box<EvalAltResult>> {
-    const F: &str = "set_posture";
+/// A posture map of `set_posture` (or of another function `function`, which errors name).
+pub(super) fn posture_from_map(
+    function: &'static str,
+    spec: &Map,
+) -> Result<Posture, Box<EvalAltResult>> {
+    const KEYS: &str = "one of slew, absolute, relative, strokes";
+    let f = function;
     let mut slew = 0.0;
     let mut joints = None;
     for (key, value) in spec {
         let input = match key.as_str() {
             "slew" => {
                 slew = number(value)
-                    .ok_or_else(|| bad_argument(F, "slew", "a number of degrees", value))?;
+                    .ok_or_else(|| bad_argument(f, "slew", "a number of degrees", value))?;
                 continue;
             }
             "absolute" => JointInput::Absolute(
-                numbers(F, key, value)?
+                numbers(f, key, value)?
                     .iter()
                     .map(|d| d.to_radians())
                     .collect(),
             ),
             "relative" => JointInput::Relative(
-                numbers(F, key, value)?
+                numbers(f, key, value)?
                     .iter()
                     .map(|d| d.to_radians())
                     .collect(),
             ),
-            "strokes" => JointInput::Strokes(numbers(F, key, value)?),
-            other => {
-                return Err(bad_argument(
-                    F,
-                    other,
-                    "one of slew, absolute, relative, strokes",
-                    "an unknown key",
-                ))
-            }
+            "strokes" => JointInput::Strokes(numbers(f, key, value)?),
+            other => return Err(bad_argument(f, other, KEYS, "an unknown key")),
         };
         if joints.replace(input).is_some() {
-            return Err(failed(F, "give only one of absolute, relative, strokes"));
+            return Err(failed(f, "give only one of absolute, relative, strokes"));
         }
     }
-    let joints = joints.ok_or_else(|| failed(F, "give one of absolute, relative, strokes"))?;
+    let joints = joints.ok_or_else(|| failed(f, "give one of absolute, relative, strokes"))?;
     Ok(Posture {
         slew: slew.to_radians(),
         joints,
@@ -162,7 +160,7 @@ mod api {
     /// ```
     #[rhai_fn(name = "set_posture", return_raw)]
     pub fn set_posture_map(m: ModelHandle, spec: Map) -> Result<(), Box<EvalAltResult>> {
-        apply(&m, posture_from_map(&spec))
+        apply(&m, posture_from_map("set_posture", &spec))
     }
 
     /// The current posture as a map: `slew` (degrees), `absolute` and `relative` (degrees, per

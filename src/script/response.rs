@@ -28,7 +28,7 @@ pub(super) fn register(registry: &mut Registry) {
 
 /// The options only the response functions read.
 impl Options<'_> {
-    fn modes(&self) -> Result<ModesHandle, Box<EvalAltResult>> {
+    pub(super) fn modes(&self) -> Result<ModesHandle, Box<EvalAltResult>> {
         self.map
             .get("modes")
             .and_then(|v| v.clone().try_cast::<ModesHandle>())
@@ -42,7 +42,7 @@ impl Options<'_> {
             })
     }
 
-    fn damping(&self) -> Result<Damping, Box<EvalAltResult>> {
+    pub(super) fn damping(&self) -> Result<Damping, Box<EvalAltResult>> {
         let f = self.function;
         let Some(v) = self.map.get("damping") else {
             return Err(bad_argument(
@@ -80,7 +80,10 @@ impl Options<'_> {
 
     /// The `outputs` option: node ids or named points of the model's boom.toml, as
     /// `(grid ids, names)`.
-    fn outputs(&self, m: &ModelHandle) -> Result<(Vec<u32>, Vec<String>), Box<EvalAltResult>> {
+    pub(super) fn outputs(
+        &self,
+        m: &ModelHandle,
+    ) -> Result<(Vec<u32>, Vec<String>), Box<EvalAltResult>> {
         let f = self.function;
         let expected = "an array of node ids or named points (required)";
         let Some(a) = self

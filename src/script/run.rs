@@ -1,6 +1,7 @@
 //! `boomdyn run SCRIPT [--set name=value]…`: one script, evaluated once.
 
 use super::{new_engine, render, Sources};
+use crate::solve::sweep::Shard;
 use rhai::{Dynamic, EvalAltResult, Scope, FLOAT, INT};
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
@@ -49,12 +50,20 @@ pub fn parse_set(arg: &str) -> Result<(String, Constant), String> {
     Ok((name.to_string(), value))
 }
 
-/// Runs the script at `path` with `constants` in its scope. The error is the rendered text
-/// (`script.rhai:LINE:COL: message`, source line, caret, call chain).
-pub fn run_file(path: &Path, constants: Vec<(String, Constant)>) -> Result<(), String> {
+/// Runs the script at `path` with `constants` in its scope; with `shard`, each `sweep` of the
+/// script does only that share. The error is the rendered text (`script.rhai:LINE:COL: message`,
+/// source line, caret, call chain).
+pub fn run_file(
+    path: &Path,
+    constants: Vec<(String, Constant)>,
+    shard: Option<Shard>,
+) -> Result<(), String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
-    let engine = new_engine(Arc::new(AtomicBool::new(false)));
+    let mut engine = new_engine(Arc::new(AtomicBool::new(false)));
+    if let Some(shard) = shard {
+        super::sweep::set_shard(&mut engine, shard);
+    }
     let mut scope = Scope::new();
     for (name, value) in constants {
         scope.push_constant_dynamic(name, value.into());

@@ -46,6 +46,7 @@ mod options;
 mod ordering;
 mod ortho;
 pub mod periodic;
+pub mod sweep;
 pub mod transient;
 mod verify;
 
