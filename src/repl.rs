@@ -33,7 +33,9 @@ REPL commands:
   :load script.rhai   evaluate a script here; its variables and functions stay
   :quit               leave (also Ctrl-D)
 Input continues on the next line while a bracket or string is open; an empty line ends it.
-Alt-Enter inserts a line break. Ctrl-C stops a running evaluation.";
+Alt-Enter inserts a line break. Ctrl-C stops a running evaluation.
+Tab completes functions, methods and variables; inside a string, postures (set_posture),
+points (m.point, outputs), joints (solve_linkage) and file names. A call shows its signature.";
 
 /// Runs the REPL on the terminal, or on piped stdin. Piped input fails (non-zero exit) when any
 /// input failed, so a CI job that pipes a session into the REPL notices.
@@ -127,8 +129,10 @@ impl Session {
             println!("(no variables yet)");
         }
         for (name, constant, value) in self.scope.iter() {
-            let mut text = compact(&self.engine, &value);
-            if text.chars().count() > 100 {
+            // One line per variable: a table (`modes`) shows its first line.
+            let full = compact(&self.engine, &value);
+            let mut text = full.lines().next().unwrap_or_default().to_string();
+            if text.chars().count() > 100 || text.len() < full.trim_end().len() {
                 text = text.chars().take(97).collect::<String>() + "...";
             }
             let kind = if constant { "const " } else { "" };

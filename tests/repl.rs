@@ -1,6 +1,6 @@
 //! The REPL (issue 8): completion and hints straight from the completer, piped sessions, and on a
-//! pseudo-terminal (util-linux `script`) history across two sessions and Ctrl-C during a running
-//! evaluation. Also the functions a REPL user finds a model's parts with: `points`, `m.point`,
+//! pseudo-terminal (util-linux `script`) history across two sessions, Ctrl-C during a running
+//! evaluation and Tab completion. Also the functions a REPL user finds a model's parts with: `points`, `m.point`,
 //! `joints`, `postures`, `groups`, `exc.summary()`.
 
 use boomdyn::repl::Completions;
@@ -56,7 +56,11 @@ fn completion_gives_functions_variables_postures_points_and_paths() {
         .run_with_scope(&mut scope, &format!("let model = load_model({deck:?});"))
         .unwrap();
     c.update(&scope);
-    assert_eq!(c.complete("mod", 3).1, ["model", "modes"].map(String::from));
+    assert_eq!(c.complete("mod", 3).1, ["model"]);
+    assert_eq!(
+        c.complete("load_", 5).1,
+        ["load_excitation", "load_model", "load_points"]
+    );
     let line = "set_posture(model, \"ra";
     assert_eq!(
         c.complete(line, line.len()),
@@ -189,6 +193,10 @@ fn ctrl_c_stops_a_running_evaluation_and_keeps_the_session() {
         ("let s = 0; loop { s += 1; }\r", 700),
         ("\x03", 700),
         ("x + 1\r", 500),
+        // Tab completes on the terminal too; Ctrl-C at the prompt drops the line.
+        ("run_tr", 200),
+        ("\t", 300),
+        ("\x03", 300),
         ("\x04", 300),
     ];
     let Some(out) = terminal_session(&history, &keys) else {
@@ -207,6 +215,7 @@ fn ctrl_c_stops_a_running_evaluation_and_keeps_the_session() {
         out[stop..].contains("\n6\r") || out[stop..].contains("\r\n6"),
         "{out}"
     );
+    assert!(out[stop..].contains("boomdyn> run_transient"), "{out}");
 }
 
 #[test]

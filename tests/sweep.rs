@@ -89,8 +89,14 @@ fn every_row_is_the_periodic_amplitude_of_its_posture_and_condition() {
                 "{posture} {f} Hz {dir}: {got} vs {want}"
             );
         }
-        // The pumping loads lie in the boom plane (XZ turned by the slew): the tip moves there.
-        assert!(number(&row, "z") > 1e-9, "{row:?}");
+        // The pumping loads lie in the boom plane (XZ turned by the slew): the tip moves in it,
+        // and without slew ("low") not at all across it.
+        assert!(number(&row, "z") > 1e-6, "{row:?}");
+        if posture == "low" {
+            assert!(number(&row, "y") < 1e-12 * number(&row, "z"), "{row:?}");
+        } else {
+            assert!(number(&row, "y") > 1e-6, "{row:?}");
+        }
     }
     // The sweep left the model in the posture it found it in.
     let (before, after) = (
@@ -295,4 +301,47 @@ fn sweep_arguments_are_checked_with_the_function_and_argument_named() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("--shard 1/2") && e.contains("out_dir"), "{e}");
+}
+
+/// The library entry stops before solving anything when its cancel flag is set (the REPL's
+/// Ctrl-C), and runs when it is clear.
+#[test]
+fn a_cancelled_sweep_stops_with_interrupted() {
+    use boomdyn::io::boom_toml::BoomToml;
+    use boomdyn::kinematics::Kinematics;
+    use boomdyn::solve::sweep::{run, Plan, SweepError, SweepOutput, SweepPosture, SweepSpec};
+    use boomdyn::solve::transient::Damping;
+    let dir = tempfile::tempdir().unwrap();
+    let deck = write_model(dir.path());
+    let mut model = boomdyn::io::bdf::read(&deck).unwrap().model;
+    let file = dir.path().join("boom.toml");
+    let spec = BoomToml::parse(&file, &std::fs::read_to_string(&file).unwrap()).unwrap();
+    let kin = Kinematics::new(&file, spec, &mut model).unwrap();
+    let posture = kin.named("raised").unwrap();
+    let spec = SweepSpec {
+        name: "sweep".into(),
+        postures: vec![SweepPosture {
+            label: "raised".into(),
+            posture,
+        }],
+        pressures_mpa: vec![7.0],
+        frequencies_hz: vec![0.267],
+        outputs: vec![SweepOutput {
+            node: 33,
+            name: "tip".into(),
+        }],
+        modes: 6,
+        damping: Damping::Ratio(0.02),
+        harmonics: None,
+    };
+    let cancel = AtomicBool::new(true);
+    let plan = Plan {
+        cancel: Some(&cancel),
+        ..Default::default()
+    };
+    let err = run(&model, &kin, &spec, &plan, &|_| {}).unwrap_err();
+    assert!(matches!(err, SweepError::Interrupted), "{err}");
+    cancel.store(false, std::sync::atomic::Ordering::Relaxed);
+    let table = run(&model, &kin, &spec, &plan, &|_| {}).unwrap();
+    assert_eq!((table.rows.len(), table.computed, table.reused), (1, 1, 0));
 }
