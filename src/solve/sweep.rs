@@ -216,8 +216,9 @@ fn fnv1a(state: u64, bytes: &[u8]) -> u64 {
     })
 }
 
-/// A digest of the model a sweep runs on: the contents of the files it was read from, or, for a
-/// model built in memory, its reference geometry and element count.
+/// A digest of the model a sweep runs on: the contents of the files it was read from (not their
+/// paths, which differ between the machines of a cluster), or, for a model built in memory, its
+/// geometry and element count.
 pub fn model_key(files: &[PathBuf], model: &Model) -> Result<u64, SweepError> {
     let mut h = FNV_OFFSET;
     if files.is_empty() {
@@ -228,7 +229,8 @@ pub fn model_key(files: &[PathBuf], model: &Model) -> Result<u64, SweepError> {
     }
     for f in files {
         let bytes = std::fs::read(f).map_err(|e| file_error(f, e))?;
-        h = fnv1a(fnv1a(h, f.to_string_lossy().as_bytes()), &bytes);
+        // The length separates one file's bytes from the next one's.
+        h = fnv1a(fnv1a(h, &bytes), &(bytes.len() as u64).to_le_bytes());
     }
     Ok(h)
 }
