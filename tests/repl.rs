@@ -16,17 +16,17 @@ use std::time::{Duration, Instant};
 #[path = "fixtures/three_body.rs"]
 mod three_body;
 
-/// The fixture with its boom 2 as a HyperMesh component and a `[pipe]`.
+/// The fixture with its boom 2 as a HyperMesh component and a `[pipe]` (unless it has one).
 fn write_model(dir: &Path) -> PathBuf {
     let deck = dir.join("three_body.bdf");
     let text = three_body::DECK
         .replace("CBAR,31,", "$HMNAME COMP 3 \"boom2\"\nCBAR,31,")
         .replace("CBUSH,901,", "$HMNAME COMP 0 \"\"\nCBUSH,901,");
     std::fs::write(&deck, text).unwrap();
-    let toml = format!(
-        "{}\n[pipe]\nnodes = [2, 12, 23, 33]\nradius = 0.0625\n",
-        three_body::BOOM_TOML
-    );
+    let mut toml = three_body::BOOM_TOML.to_string();
+    if !toml.contains("[pipe]") {
+        toml += "\n[pipe]\nnodes = [2, 12, 23, 33]\nradius = 0.0625\n";
+    }
     std::fs::write(dir.join("boom.toml"), toml).unwrap();
     deck
 }
@@ -280,8 +280,12 @@ fn points_joints_postures_and_groups_describe_the_model() {
         (-30.0, 50.0)
     );
     let postures = out["postures"].clone().cast::<Array>();
-    assert_eq!(postures.len(), 1);
-    assert_eq!(postures[0].to_string(), "raised");
+    let names: Vec<String> = postures.iter().map(|p| p.to_string()).collect();
+    assert!(names.contains(&"raised".to_string()), "{names:?}");
+    assert_eq!(
+        names.len(),
+        three_body::BOOM_TOML.matches("[postures.").count()
+    );
     let groups = out["groups"].clone().cast::<Map>();
     let boom2 = groups["boom2"].clone().cast::<Map>();
     assert_eq!(boom2["id"].as_int().unwrap(), 3);

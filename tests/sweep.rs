@@ -14,16 +14,20 @@ use std::sync::Arc;
 mod three_body;
 
 /// The fixture with the chassis and turntable held (SPC1 on grids 1 and 11, so that the modes
-/// have no rigid-body motion), a `[pipe]` from the chassis to the tip and a second posture.
+/// have no rigid-body motion), a `[pipe]` from the chassis to the tip and a second posture,
+/// "level" (each added only where the fixture does not have it already).
 fn write_model(dir: &Path) -> PathBuf {
     let deck = dir.join("three_body.bdf");
-    let text = three_body::DECK.replace("ENDDATA", "SPC1,1,123456,1,11\nENDDATA");
+    let mut text = three_body::DECK.to_string();
+    if !text.contains("\nSPC") {
+        text = text.replace("ENDDATA", "SPC1,1,123456,1,11\nENDDATA");
+    }
     std::fs::write(&deck, text).unwrap();
-    let toml = format!(
-        "{}\n[pipe]\nnodes = [2, 12, 23, 33]\nradius = 0.0625\n\n[postures.low]\nslew = 0.0\n\
-         absolute = [10.0, 0.0]\n",
-        three_body::BOOM_TOML
-    );
+    let mut toml = three_body::BOOM_TOML.to_string();
+    if !toml.contains("[pipe]") {
+        toml += "\n[pipe]\nnodes = [2, 12, 23, 33]\nradius = 0.0625\n";
+    }
+    toml += "\n[postures.level]\nslew = 0.0\nabsolute = [10.0, 0.0]\n";
     std::fs::write(dir.join("boom.toml"), toml).unwrap();
     deck
 }
@@ -33,7 +37,7 @@ fn engine() -> Engine {
 }
 
 /// 2 postures × 1 pressure × 2 frequencies at the tip, 6 modes.
-const SWEEP: &str = r#"#{ postures: ["raised", "low"], pressures_mpa: [7.0],
+const SWEEP: &str = r#"#{ postures: ["raised", "level"], pressures_mpa: [7.0],
     frequencies_hz: [0.267, 0.35], outputs: ["tip"], modes: 6, damping: 0.02, harmonics: 8 }"#;
 
 fn number(m: &Map, key: &str) -> f64 {
@@ -53,7 +57,7 @@ fn every_row_is_the_periodic_amplitude_of_its_posture_and_condition() {
         let after = posture(m);
         // The same conditions one by one through the single-condition functions.
         let single = [];
-        for name in ["raised", "low"] {{
+        for name in ["raised", "level"] {{
             set_posture(m, name);
             let modes = run_modal(m, #{{ count: 6 }});
             for f in [0.267, 0.35] {{
@@ -72,8 +76,8 @@ fn every_row_is_the_periodic_amplitude_of_its_posture_and_condition() {
     let labels = [
         ("raised", 0.267),
         ("raised", 0.35),
-        ("low", 0.267),
-        ("low", 0.35),
+        ("level", 0.267),
+        ("level", 0.35),
     ];
     for ((row, want), (posture, f)) in rows.iter().zip(&single).zip(labels) {
         let row = row.clone().cast::<Map>();
@@ -90,9 +94,9 @@ fn every_row_is_the_periodic_amplitude_of_its_posture_and_condition() {
             );
         }
         // The pumping loads lie in the boom plane (XZ turned by the slew): the tip moves in it,
-        // and without slew ("low") not at all across it.
+        // and without slew ("level") not at all across it.
         assert!(number(&row, "z") > 1e-6, "{row:?}");
-        if posture == "low" {
+        if posture == "level" {
             assert!(number(&row, "y") < 1e-12 * number(&row, "z"), "{row:?}");
         } else {
             assert!(number(&row, "y") > 1e-6, "{row:?}");
@@ -285,7 +289,7 @@ fn sweep_arguments_are_checked_with_the_function_and_argument_named() {
         e.contains("sweep: argument `frequencies_hz` must be an array"),
         "{e}"
     );
-    let e = err(&SWEEP.replace("\"low\"", "\"sideways\""));
+    let e = err(&SWEEP.replace("\"level\"", "\"sideways\""));
     assert!(e.contains("sweep") && e.contains("sideways"), "{e}");
     let e = err(&SWEEP.replace("modes: 6", "mode: 6"));
     assert!(e.contains("sweep: argument `mode`"), "{e}");
