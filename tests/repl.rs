@@ -83,6 +83,15 @@ fn completion_gives_functions_variables_postures_points_and_paths() {
         ["boom.toml", "three_body.bdf"]
     );
 
+    // REPL commands and the file of :load.
+    assert_eq!(c.complete(":q", 2), (0, vec![":quit".to_string()]));
+    let line = format!(":load {}/boo", dir.path().display());
+    let (start, found) = c.complete(&line, line.len());
+    assert_eq!(
+        (&line[start..], found),
+        ("boo", vec!["boom.toml".to_string()])
+    );
+
     // The hint is the signature of the call being typed.
     let hint = c.hint("run_modal(model, ", 17).unwrap();
     assert!(

@@ -5,7 +5,8 @@
 //! literal, what completes depends on the call the string is an argument of: posture names for
 //! `set_posture(m, "…`, named points for `m.point("…`, `amplitude("…` and `outputs: ["…`,
 //! joints for `solve_linkage(m, "…`, function names for `help("…`, and file paths otherwise.
-//! Point, posture and joint names come from the models held in the session's variables.
+//! Point, posture and joint names come from the models held in the session's variables. A
+//! leading `:` completes the REPL commands, and `:load ` a file path.
 
 use crate::script::model::ModelHandle;
 use rhai::{Engine, Scope};
@@ -17,6 +18,9 @@ const KEYWORDS: [&str; 17] = [
     "let", "const", "fn", "if", "else", "for", "in", "while", "loop", "return", "true", "false",
     "import", "try", "catch", "break", "continue",
 ];
+
+/// The REPL's own commands (without the colon).
+const COMMANDS: [&str; 4] = ["help", "vars", "load", "quit"];
 
 /// Names from the session's models.
 #[derive(Debug, Default)]
@@ -104,6 +108,20 @@ impl Completions {
     /// full replacements, sorted.
     pub fn complete(&self, line: &str, pos: usize) -> (usize, Vec<String>) {
         let before = &line[..pos];
+        // REPL commands, and the file of `:load`.
+        if let Some(command) = before.strip_prefix(':') {
+            if let Some(path) = command.strip_prefix("load ") {
+                let path = path.trim_start();
+                let (start, found) = complete_path(path);
+                return (pos - path.len() + start, found);
+            }
+            let found = COMMANDS
+                .iter()
+                .filter(|c| c.starts_with(command))
+                .map(|c| format!(":{c}"))
+                .collect();
+            return (0, found);
+        }
         if let Some(quote) = open_string(before) {
             let prefix = &before[quote + 1..];
             let session = self.session.borrow();

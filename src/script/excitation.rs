@@ -364,9 +364,11 @@ fn summary_text(exc: &ExcitationHandle) -> String {
 mod api {
     use super::*;
 
-    /// A description to read: the kind of excitation, its condition (pressure, frequency,
-    /// period, reversing and ramp times, flow rate) and, per load point, the peak force
-    /// components and magnitude (N) over a period (a table: over its rows).
+    /// A description to read: the condition and the peak force of every load point.
+    ///
+    /// The kind of excitation, its condition (pressure, frequency, period, reversing and ramp
+    /// times, flow rate, plug velocity) and, per load point, the peak force components and
+    /// magnitude (N) over a period (a table: over its rows).
     ///
     /// ```rhai
     /// print(exc.summary());

@@ -24,7 +24,7 @@ fn xyz(p: &nalgebra::Vector3<f64>) -> Dynamic {
 mod api {
     use super::*;
 
-    /// The named points of the model's boom.toml (`[points]`): a map of name → node id.
+    /// The named points of the boom.toml (`[points]`): a map of name → node id.
     ///
     /// ```rhai
     /// print(points(m));   // #{tip: 40001, ...}
@@ -41,8 +41,10 @@ mod api {
             .collect())
     }
 
-    /// One named point of the boom.toml: a map of `node` (grid id) and `position` ([x, y, z] in
-    /// the current posture, basic frame). An unknown name is an error listing the known ones.
+    /// One named point of the boom.toml: its node and current position.
+    ///
+    /// A map of `node` (grid id) and `position` ([x, y, z] in the current posture, basic frame).
+    /// An unknown name is an error listing the known ones.
     ///
     /// ```rhai
     /// let tip = m.point("tip");
@@ -76,10 +78,12 @@ mod api {
         Ok(out)
     }
 
-    /// The joints of the boom.toml, in order: maps of `name`, `parent`, `child`, `hinge` ([parent
-    /// node, child node]), `min_deg`, `max_deg`, the current `relative` and `absolute` angle
-    /// (degrees), `stroke` (current cylinder length; `()` without a linkage) and `cylinder` (its
-    /// CBUSH id, or `()`).
+    /// The joints of the boom.toml with their limits, current angles and strokes.
+    ///
+    /// An array in boom.toml order of maps: `name`, `parent`, `child`, `hinge` ([parent node,
+    /// child node]), `min_deg`, `max_deg`, the current `relative` and `absolute` angle (degrees),
+    /// `stroke` (current cylinder length; `()` without a linkage) and `cylinder` (its CBUSH id,
+    /// or `()`).
     ///
     /// ```rhai
     /// for j in joints(m) { print(`${j.name}: ${j.relative}° (${j.min_deg} … ${j.max_deg})`); }
@@ -123,7 +127,7 @@ mod api {
             .collect())
     }
 
-    /// The names of the postures of the boom.toml (`[postures.<name>]`), for `set_posture`.
+    /// The names of the boom.toml's postures (`[postures.<name>]`), for `set_posture`.
     ///
     /// ```rhai
     /// for p in postures(m) { set_posture(m, p); print(posture(m).tip); }
@@ -135,9 +139,10 @@ mod api {
         Ok(kin.spec.postures.keys().map(|n| n.clone().into()).collect())
     }
 
-    /// The deck's element groups (HyperMesh components, `$HMNAME COMP`): a map of name →
-    /// `#{ id, elements }` (component id, number of member elements). Empty for a deck without
-    /// components.
+    /// The deck's element groups (HyperMesh components).
+    ///
+    /// A map of name → `#{ id, elements }` (the `$HMNAME COMP` id, the number of member
+    /// elements); empty for a deck without components.
     ///
     /// ```rhai
     /// for (g, name) in groups(m) { print(`${name}: ${g.elements} elements`); }

@@ -134,9 +134,10 @@ fn progress_bar() -> indicatif::ProgressBar {
 mod api {
     use super::*;
 
-    /// Runs every combination of `postures` × `pressures_mpa` × `frequencies_hz`: the periodic
-    /// steady state of the model's `[pipe]` pumping excitation, reduced to the amplitude
-    /// (max − min)/2 in X, Y and Z of each of the `outputs`. The modes are solved once per
+    /// Amplitudes at the outputs for every posture × pumping pressure × frequency.
+    ///
+    /// Each combination is the periodic steady state of the model's `[pipe]` pumping excitation,
+    /// reduced to the amplitude (max − min)/2 in X, Y and Z of each of the `outputs`. The modes are solved once per
     /// posture and shared by its conditions, which run in parallel. The model is left in the
     /// posture it was in.
     ///
@@ -220,9 +221,10 @@ mod api {
             .map_err(|e| failed(F, e))
     }
 
-    /// Writes the table as CSV: `posture,pressure_mpa,frequency_hz,output,amplitude_x,
-    /// amplitude_y,amplitude_z`, one row per condition and output, amplitudes in model units (m);
-    /// the file is replaced atomically.
+    /// Writes the table as CSV, one row per condition and output.
+    ///
+    /// Columns `posture,pressure_mpa,frequency_hz,output,amplitude_x,amplitude_y,amplitude_z`,
+    /// amplitudes in model units (m); the file is replaced atomically.
     ///
     /// ```rhai
     /// t.to_csv("out/sweep.csv");
@@ -243,7 +245,9 @@ mod api {
         t.0.markdown()
     }
 
-    /// The rows as maps: `posture`, `pressure_mpa`, `frequency_hz`, `output`, and `x`, `y`, `z`
+    /// The rows as maps, for use in scripts.
+    ///
+    /// Each has `posture`, `pressure_mpa`, `frequency_hz`, `output`, and `x`, `y`, `z`
     /// (amplitudes in model units).
     ///
     /// ```rhai
@@ -267,8 +271,10 @@ mod api {
             .collect()
     }
 
-    /// The table as text (the Markdown table), with how many conditions were computed and how
-    /// many read from the parts of an earlier run.
+    /// The table as text, with how many conditions were computed and how many were read.
+    ///
+    /// The Markdown table, then the row count and how many conditions were computed and how many
+    /// read from the parts of an earlier run.
     ///
     /// ```rhai
     /// print(t);
