@@ -166,7 +166,7 @@ mod api {
             Some(kind) => return Err(bad_argument(F, "model", "\"rigid\" or \"flexible\"", kind)),
         }
         let (outputs, names) = if opts.contains_key("outputs") {
-            o.named_outputs(&m)?
+            o.outputs(&m)?
         } else {
             (vec![], vec![])
         };

@@ -17,7 +17,7 @@ pub(super) fn register(registry: &mut Registry) {
     );
 }
 
-fn kinematics<'a>(
+pub(super) fn kinematics<'a>(
     function: &str,
     loaded: &'a LoadedModel,
 ) -> Result<&'a Kinematics, Box<EvalAltResult>> {
@@ -38,18 +38,17 @@ fn numbers(function: &str, key: &str, value: &Dynamic) -> Result<Vec<f64>, Box<E
 
 /// `joints: [#{ absolute: 60.0 }, #{ stroke: 2.1 }, #{ relative: -20.0 }]`: each joint its
 /// own kind (angles in degrees).
-fn joint_values(value: &Dynamic) -> Result<Vec<JointValue>, Box<EvalAltResult>> {
-    const F: &str = "set_posture";
+fn joint_values(function: &str, value: &Dynamic) -> Result<Vec<JointValue>, Box<EvalAltResult>> {
     let expected =
         "an array of maps, each one of #{ absolute: deg }, #{ relative: deg }, #{ stroke: length }";
     let list = value
         .read_lock::<Array>()
-        .ok_or_else(|| bad_argument(F, "joints", expected, value))?;
+        .ok_or_else(|| bad_argument(function, "joints", expected, value))?;
     list.iter()
         .map(|entry| {
             let map = entry
                 .read_lock::<Map>()
-                .ok_or_else(|| bad_argument(F, "joints", expected, entry))?;
+                .ok_or_else(|| bad_argument(function, "joints", expected, entry))?;
             let single = match (map.len(), map.iter().next()) {
                 (1, Some((k, v))) => number(v).map(|x| (k.as_str(), x)),
                 _ => None,
@@ -58,55 +57,56 @@ fn joint_values(value: &Dynamic) -> Result<Vec<JointValue>, Box<EvalAltResult>> 
                 Some(("absolute", a)) => Ok(JointValue::Absolute(a.to_radians())),
                 Some(("relative", r)) => Ok(JointValue::Relative(r.to_radians())),
                 Some(("stroke", l)) => Ok(JointValue::Stroke(l)),
-                _ => Err(bad_argument(F, "joints", expected, entry)),
+                _ => Err(bad_argument(function, "joints", expected, entry)),
             }
         })
         .collect()
 }
 
-fn posture_from_map(spec: &Map) -> Result<Posture, Box<EvalAltResult>> {
-    const F: &str = "set_posture";
+/// A posture map of `set_posture` (or of another function `function`, which errors name).
+pub(super) fn posture_from_map(
+    function: &'static str,
+    spec: &Map,
+) -> Result<Posture, Box<EvalAltResult>> {
+    const KINDS: &str = "absolute, relative, strokes, joints";
+    let f = function;
     let mut slew = 0.0;
     let mut joints = None;
     for (key, value) in spec {
         let input = match key.as_str() {
             "slew" => {
                 slew = number(value)
-                    .ok_or_else(|| bad_argument(F, "slew", "a number of degrees", value))?;
+                    .ok_or_else(|| bad_argument(f, "slew", "a number of degrees", value))?;
                 continue;
             }
             "absolute" => JointInput::Absolute(
-                numbers(F, key, value)?
+                numbers(f, key, value)?
                     .iter()
                     .map(|d| d.to_radians())
                     .collect(),
             ),
             "relative" => JointInput::Relative(
-                numbers(F, key, value)?
+                numbers(f, key, value)?
                     .iter()
                     .map(|d| d.to_radians())
                     .collect(),
             ),
-            "strokes" => JointInput::Strokes(numbers(F, key, value)?),
-            "joints" => JointInput::Mixed(joint_values(value)?),
+            "strokes" => JointInput::Strokes(numbers(f, key, value)?),
+            "joints" => JointInput::Mixed(joint_values(f, value)?),
             other => {
                 return Err(bad_argument(
-                    F,
+                    f,
                     other,
-                    "one of slew, absolute, relative, strokes, joints",
+                    &format!("one of slew, {KINDS}"),
                     "an unknown key",
                 ))
             }
         };
         if joints.replace(input).is_some() {
-            return Err(failed(
-                F,
-                "give only one of absolute, relative, strokes, joints",
-            ));
+            return Err(failed(f, format!("give only one of {KINDS}")));
         }
     }
-    let joints =
-        joints.ok_or_else(|| failed(F, "give one of absolute, relative, strokes, joints"))?;
+    let joints = joints.ok_or_else(|| failed(f, format!("give one of {KINDS}")))?;
     Ok(Posture {
         slew: slew.to_radians(),
         joints,
@@ -199,7 +199,7 @@ mod api {
     /// ```
     #[rhai_fn(name = "set_posture", return_raw)]
     pub fn set_posture_map(m: ModelHandle, spec: Map) -> Result<(), Box<EvalAltResult>> {
-        apply(&m, posture_from_map(&spec))
+        apply(&m, posture_from_map("set_posture", &spec))
     }
 
     /// The current posture as a map: `slew` (degrees), `absolute` and `relative` (degrees, per

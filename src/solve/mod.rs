@@ -48,6 +48,7 @@ mod ordering;
 mod ortho;
 pub mod periodic;
 pub mod static_solve;
+pub mod sweep;
 pub mod transient;
 mod verify;
 
