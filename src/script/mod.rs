@@ -34,6 +34,7 @@
 
 pub mod error;
 pub mod excitation;
+mod files;
 mod help;
 mod inspect;
 mod json;
@@ -70,6 +71,7 @@ pub fn new_engine(cancel: Arc<AtomicBool>) -> Engine {
     inspect::register(&mut registry);
     excitation::register(&mut registry);
     json::register(&mut registry);
+    files::register(&mut registry);
     modal::register(&mut registry);
     response::register(&mut registry);
     motion::register(&mut registry);

@@ -13,7 +13,11 @@ use std::sync::Arc;
 
 /// Modes as scripts hold them (shared, read-only).
 #[derive(Debug, Clone)]
-pub struct ModesHandle(pub Arc<Modes>);
+pub struct ModesHandle(
+    pub Arc<Modes>,
+    /// The named points of the model's boom.toml when the modes were solved, for `shape`.
+    pub Arc<std::collections::BTreeMap<String, u32>>,
+);
 
 pub(super) fn register(registry: &mut Registry) {
     registry.register_type::<ModesHandle>("Modes");
@@ -90,7 +94,12 @@ mod api {
         };
         let loaded = m.read();
         let modes = normal_modes(&loaded.model, &request, &|_| {}).map_err(|e| failed(F, e))?;
-        Ok(ModesHandle(Arc::new(modes)))
+        let points = loaded
+            .kinematics
+            .as_ref()
+            .map(|k| k.spec.points.clone())
+            .unwrap_or_default();
+        Ok(ModesHandle(Arc::new(modes), Arc::new(points)))
     }
 
     /// Natural frequencies in Hz, lowest first.
@@ -119,24 +128,34 @@ mod api {
         modes.0.eigenvalues.len() as rhai::INT
     }
 
-    /// Mode shape (mode NUMBER, 1-based, as in Nastran tables) at a grid id, in the global
-    /// frame: `[ux, uy, uz, rx, ry, rz]` (unit generalised mass).
+    /// Mode shape (mode NUMBER, 1-based, as in Nastran tables) at a grid id or a point named
+    /// in the boom.toml's `[points]`, in the global frame: `[ux, uy, uz, rx, ry, rz]` (unit
+    /// generalised mass).
     ///
     /// ```rhai
     /// let s = modes.shape(1, 40001);
+    /// let t = modes.shape(1, "tip");
     /// ```
     #[rhai_fn(pure, return_raw)]
     pub fn shape(
         modes: &mut ModesHandle,
         mode: rhai::INT,
-        node: rhai::INT,
+        node: Dynamic,
     ) -> Result<rhai::Array, Box<EvalAltResult>> {
         const F: &str = "shape";
         let i = mode_index(&modes.0, mode, F)?;
-        let d = u32::try_from(node)
-            .ok()
-            .and_then(|id| modes.0.shape_at(i, id))
-            .ok_or_else(|| bad_argument(F, "node", "the id of a grid of the model", node))?;
+        let id = match node.as_int() {
+            Ok(id) => u32::try_from(id).ok(),
+            Err(_) => modes.1.get(&node.to_string()).copied(),
+        };
+        let d = id.and_then(|id| modes.0.shape_at(i, id)).ok_or_else(|| {
+            bad_argument(
+                F,
+                "node",
+                "the id of a grid of the model or a point named in its boom.toml",
+                &node,
+            )
+        })?;
         Ok(d.iter().map(|&v| Dynamic::from_float(v)).collect())
     }
 
