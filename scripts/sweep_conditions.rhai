@@ -61,3 +61,16 @@ for d in ["x", "y", "z"] {
 write_text("out/sweep_conditions_tables.md", text);
 write_text("out/sweep_conditions_tables.csv", csv);
 print(text);
+
+// A picture like Figure 13: amplitude against pumping frequency per posture and pressure.
+let panels = [];
+for d in ["x", "y", "z"] {
+    let series = [];
+    for p in postures {
+        for pr in pressures {
+            series.push(#{ name: `${p}, ${pr} MPa`, x: frequencies, y: frequencies.map(|f| cell(rows, p, pr, f, d)) });
+        }
+    }
+    panels.push(#{ title: "Tip vibration amplitude, " + d.to_upper() + " direction", x_label: "pumping frequency (Hz)", y_label: "amplitude (m)", series: series });
+}
+line_plot("out/sweep_conditions.svg", panels);

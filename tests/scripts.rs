@@ -108,6 +108,9 @@ fn sweep_conditions_matches_its_baseline() {
     }
     let tables = read(dir.path(), "sweep_conditions_tables.md");
     assert_eq!(tables.matches("direction (m)").count(), 3);
+    // Figure 13: three panels, one line per posture and pressure each.
+    let svg = read(dir.path(), "sweep_conditions.svg");
+    assert_eq!(svg.matches("big_arched, 10.0 MPa").count(), 3);
 }
 
 #[test]
@@ -140,6 +143,12 @@ fn linkage_study_tabulates_every_joint() {
     let (dir, _) = run("linkage_study");
     let md = read(dir.path(), "linkage_study.md");
     assert_eq!(md.lines().count(), 2 + 5, "{md}");
+    assert_eq!(
+        read(dir.path(), "linkage_study.svg")
+            .matches("boom5")
+            .count(),
+        2
+    );
     let csv = read(dir.path(), "linkage_boom1.csv");
     // Strokes increase with the angle on boom 1's linkage and the lever arm is positive.
     let rows: Vec<Vec<f64>> = csv

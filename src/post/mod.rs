@@ -5,6 +5,7 @@
 //! a measured spectrum ([`measured`]), tables for printing and CSV ([`table`]), and the SVG of
 //! time histories beside their spectra ([`plot`]).
 
+pub mod lines;
 pub mod measured;
 pub mod peaks;
 pub mod plot;

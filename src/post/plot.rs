@@ -32,7 +32,7 @@ impl Default for PlotOptions {
 }
 
 /// (min, max) of `values` padded by 5 %, with a visible range for a constant line.
-fn range<'a>(values: impl Iterator<Item = &'a f64>) -> (f64, f64) {
+pub(super) fn range<'a>(values: impl Iterator<Item = &'a f64>) -> (f64, f64) {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
         (lo.min(x), hi.max(x))
     });
@@ -101,7 +101,7 @@ pub fn svg(r: &Response, options: &PlotOptions) -> Result<String, PostError> {
     Ok(text)
 }
 
-fn plot_error(e: impl std::fmt::Display) -> PostError {
+pub(super) fn plot_error(e: impl std::fmt::Display) -> PostError {
     PostError::Plot(e.to_string())
 }
 

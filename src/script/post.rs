@@ -3,9 +3,10 @@
 //! and write.
 
 use super::error::{bad_argument, failed};
-use super::options::Options;
+use super::options::{to_number, Options};
 use super::response::{direction, output_of, ResponseHandle};
 use super::Registry;
+use crate::post::lines::{write_svg as write_lines, Panel, Series};
 use crate::post::measured::compare_measured as compare;
 use crate::post::peaks::{peak_table, peaks as find_peaks, PeakOptions};
 use crate::post::plot::{write_svg, PlotOptions};
@@ -183,6 +184,68 @@ fn plot_to(r: &ResponseHandle, path: &str, opts: &Map) -> Result<(), Box<EvalAlt
         max_hz: o.max_hz()?,
     };
     write_svg(&r.0, Path::new(path), &options).map_err(|e| failed(F, e))
+}
+
+/// The panels of `line_plot`: one map or an array of maps
+/// `#{ title, x_label, y_label, series: [#{ name, x: [...], y: [...] }, …] }`.
+fn panels(value: &Dynamic) -> Result<Vec<Panel>, Box<EvalAltResult>> {
+    const F: &str = "line_plot";
+    let list: Array = match value.clone().try_cast::<Array>() {
+        Some(a) => a,
+        None => vec![value.clone()],
+    };
+    let text = |m: &Map, key: &str| m.get(key).map(|v| v.to_string()).unwrap_or_default();
+    let numbers = |v: Option<&Dynamic>, key: &str| -> Result<Vec<f64>, Box<EvalAltResult>> {
+        v.and_then(|v| {
+            v.read_lock::<Array>()
+                .map(|a| a.iter().map(to_number).collect())
+        })
+        .flatten()
+        .ok_or_else(|| bad_argument(F, key, "an array of numbers", "another value"))
+    };
+    list.iter()
+        .map(|p| {
+            let map = p.read_lock::<Map>().ok_or_else(|| {
+                bad_argument(
+                    F,
+                    "panels",
+                    "a map #{ title, x_label, y_label, series } or an array of them",
+                    p,
+                )
+            })?;
+            let o = Options::new(F, &map, &["title", "x_label", "y_label", "series"])?;
+            let series = o
+                .array("series")?
+                .ok_or_else(|| bad_argument(F, "series", "an array of #{ name, x, y }", "nothing"))?
+                .iter()
+                .map(|s| {
+                    let s = s
+                        .read_lock::<Map>()
+                        .ok_or_else(|| bad_argument(F, "series", "maps #{ name, x, y }", s))?;
+                    Options::new(F, &s, &["name", "x", "y"])?;
+                    let (x, y) = (numbers(s.get("x"), "x")?, numbers(s.get("y"), "y")?);
+                    if x.len() != y.len() {
+                        return Err(bad_argument(
+                            F,
+                            "y",
+                            &format!("as many values as x ({})", x.len()),
+                            y.len(),
+                        ));
+                    }
+                    Ok(Series {
+                        name: text(&s, "name"),
+                        points: x.into_iter().zip(y).collect(),
+                    })
+                })
+                .collect::<Result<_, _>>()?;
+            Ok(Panel {
+                title: text(&map, "title"),
+                x_label: text(&map, "x_label"),
+                y_label: text(&map, "y_label"),
+                series,
+            })
+        })
+        .collect()
 }
 
 #[export_module]
@@ -409,6 +472,19 @@ mod api {
         opts: Map,
     ) -> Result<(), Box<EvalAltResult>> {
         write_spectra(r, path, &opts)
+    }
+
+    /// Draws line charts of any series as SVG, panels stacked: `panels` is one map or an array
+    /// of maps `#{ title, x_label, y_label, series: [#{ name, x: [...], y: [...] }, …] }`.
+    ///
+    /// ```rhai
+    /// line_plot("out/curve.svg", #{ title: "boom1", x_label: "angle (deg)", y_label: "stroke (m)",
+    ///                               series: [#{ name: "stroke", x: [0.0, 45.0, 90.0], y: [1.7, 2.8, 3.6] }] });
+    /// ```
+    #[rhai_fn(return_raw)]
+    pub fn line_plot(path: &str, panels_spec: Dynamic) -> Result<(), Box<EvalAltResult>> {
+        let p = panels(&panels_spec)?;
+        write_lines(&p, Path::new(path)).map_err(|e| failed("line_plot", e))
     }
 
     /// Draws an SVG: per direction X, Y, Z the displacement history of every output (left) and
