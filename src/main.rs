@@ -41,7 +41,8 @@ enum Command {
         #[arg(long)]
         csv: Option<PathBuf>,
     },
-    /// Build a model from a generator spec (TOML) and write it as bulk data.
+    /// Build a model from a generator spec (TOML) and write it as bulk data, with the boom.toml
+    /// beside it for a boom.
     Generate {
         spec: PathBuf,
         /// The deck to write (free field).
@@ -207,8 +208,9 @@ fn generate(spec: &Path, output: &Path) -> Result<()> {
     if output.exists() && std::fs::canonicalize(output).ok() == std::fs::canonicalize(spec).ok() {
         anyhow::bail!("refusing to overwrite the spec {}", spec.display());
     }
-    let model = boomdyn::generate::generate_from_file(spec)?;
-    bdf::write(&model, output, bdf::Format::Free)
+    let generated = boomdyn::generate::generate_from_file(spec, None)?;
+    let model = &generated.model;
+    bdf::write(model, output, bdf::Format::Free)
         .with_context(|| format!("cannot write {}", output.display()))?;
     println!(
         "{}: {} grids, {} elements",
@@ -216,6 +218,12 @@ fn generate(spec: &Path, output: &Path) -> Result<()> {
         model.nodes.len(),
         model.elements.len()
     );
+    if let Some(text) = &generated.boom_toml {
+        let path = output.with_file_name("boom.toml");
+        boomdyn::io::atomic_write(&path, text.as_bytes())
+            .with_context(|| format!("cannot write {}", path.display()))?;
+        println!("{}", path.display());
+    }
     Ok(())
 }
 

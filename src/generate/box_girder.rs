@@ -68,7 +68,7 @@ fn steel_rho() -> f64 {
 
 /// Points around a rectangle of half-sizes (a, b), `n` per side pair split by length, starting
 /// at corner (a, −b) and going counter-clockwise; corners included once.
-fn perimeter(a: f64, b: f64, size: f64) -> Vec<(f64, f64, usize)> {
+pub(crate) fn perimeter(a: f64, b: f64, size: f64) -> Vec<(f64, f64, usize)> {
     let ny = ((2.0 * a / size).round() as usize).max(1);
     let nz = ((2.0 * b / size).round() as usize).max(1);
     let corners = [(a, -b), (a, b), (-a, b), (-a, -b)];

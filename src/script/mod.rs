@@ -34,6 +34,7 @@
 
 pub mod error;
 pub mod excitation;
+mod generate;
 mod help;
 mod json;
 mod kinematics;
@@ -61,6 +62,7 @@ pub const MAX_OPERATIONS: u64 = 50_000_000;
 pub fn new_engine(cancel: Arc<AtomicBool>) -> Engine {
     let mut registry = Registry::new();
     model::register(&mut registry);
+    generate::register(&mut registry);
     kinematics::register(&mut registry);
     posture::register(&mut registry);
     excitation::register(&mut registry);

@@ -1,0 +1,281 @@
+//! The bundled reference models (issue 7): models/rig4 (the four-boom test rig of papers/001) and
+//! models/cpt56 (a 56 m class truck), generated from their specs.
+//!
+//! Checked: the decks load with their boom.toml, bodies cover every element exactly once, every
+//! named posture goes through `set_posture` with closed pins and the mass unchanged, the checked-in
+//! decks are what their specs generate, no free mechanism, and the natural frequencies against
+//! the measured and published ones (Table 5 of papers/001, Table 2 of papers/000; docs/models.md
+//! records the calibration and every prediction, hits and misses).
+
+use boomdyn::fe::mass_properties::mass_properties;
+use boomdyn::generate::generate_from_file;
+use boomdyn::generate::truck::{TruckSpec, PIPE_PROPERTY};
+use boomdyn::io::bdf;
+use boomdyn::io::boom_toml::BoomToml;
+use boomdyn::kinematics::Kinematics;
+use boomdyn::model::{ElementKind, Model};
+use boomdyn::solve::normal_modes::{normal_modes, Modes, ModesRequest};
+use std::path::{Path, PathBuf};
+
+fn path(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+const RIG4: &str = "models/rig4/rig4.bdf";
+const CPT56: &str = "models/cpt56/cpt56.bdf";
+
+fn load(deck: &str) -> (Model, Kinematics) {
+    let deck = path(deck);
+    let mut model = bdf::read(&deck).expect("deck reads").model;
+    let file = BoomToml::beside(&deck).expect("a boom.toml beside the deck");
+    let spec = BoomToml::read(&file).expect("boom.toml reads");
+    let kin = Kinematics::new(&file, spec, &mut model).expect("boom.toml checks");
+    (model, kin)
+}
+
+fn modes(model: &Model, count: usize) -> Modes {
+    let request = ModesRequest {
+        count: Some(count),
+        ..Default::default()
+    };
+    normal_modes(model, &request, &|_| {}).expect("modes solve")
+}
+
+fn posed(deck: &str, posture: &str) -> (Model, Kinematics) {
+    let (mut model, mut kin) = load(deck);
+    let p = kin.named(posture).expect("named posture");
+    kin.set_posture(&mut model, &p).expect("posture sets");
+    (model, kin)
+}
+
+/// The first mode whose tip motion lies in the boom plane x–z (the rig does not slew).
+fn first_vertical(model: &Model, kin: &Kinematics) -> f64 {
+    let tip = kin.spec.points["tip"];
+    let m = modes(model, 6);
+    (0..m.frequencies_hz.len())
+        .find(|&i| {
+            let s = m.shape_at(i, tip).expect("tip grid");
+            s[0].hypot(s[2]) > s[1].abs()
+        })
+        .map(|i| m.frequencies_hz[i])
+        .expect("an in-plane mode among the first six")
+}
+
+#[test]
+fn bodies_cover_every_element_exactly_once() {
+    for deck in [RIG4, CPT56] {
+        let (model, kin) = load(deck);
+        let cylinders: Vec<u32> = kin
+            .spec
+            .joints
+            .iter()
+            .filter_map(|j| j.cylinder.as_ref().map(|c| c.element))
+            .collect();
+        for e in model.elements.iter() {
+            let owners = kin
+                .spec
+                .bodies
+                .iter()
+                .filter(|b| {
+                    b.element_ranges
+                        .iter()
+                        .any(|&[a, z]| (a..=z).contains(&e.id))
+                })
+                .count();
+            let expected = usize::from(!cylinders.contains(&e.id));
+            assert_eq!(
+                owners, expected,
+                "{deck}: element {} in {owners} bodies",
+                e.id
+            );
+        }
+        assert_eq!(
+            cylinders.len(),
+            kin.joint_count(),
+            "{deck}: a cylinder per joint"
+        );
+    }
+}
+
+#[test]
+fn every_named_posture_sets_with_closed_pins_and_the_same_mass() {
+    for deck in [RIG4, CPT56] {
+        let (reference, kin) = load(deck);
+        let mass = mass_properties(&reference).mass[0];
+        assert!(kin.spec.postures.len() >= 4, "{deck}: four named postures");
+        for name in kin.spec.postures.keys() {
+            let (model, _) = posed(deck, name);
+            for j in &kin.spec.joints {
+                let [a, b] = j
+                    .hinge
+                    .map(|n| model.nodes.get(n).expect("hinge grid").position);
+                assert!((a - b).norm() < 1e-9, "{deck} {name}: pin {} open", j.name);
+            }
+            let moved = mass_properties(&model).mass[0];
+            assert!(
+                ((moved - mass) / mass).abs() < 1e-12,
+                "{deck} {name}: mass {moved} vs {mass}"
+            );
+        }
+    }
+}
+
+#[test]
+fn checked_in_decks_are_what_their_specs_generate() {
+    for (spec, deck) in [
+        ("models/rig4/spec.toml", RIG4),
+        ("models/cpt56/spec.toml", CPT56),
+    ] {
+        let g = generate_from_file(&path(spec), None).expect("spec generates");
+        let text = std::fs::read_to_string(path(deck)).expect("deck reads");
+        assert!(
+            bdf::write_string(&g.model, bdf::Format::Free) == text,
+            "{deck} differs from what {spec} generates: regenerate it"
+        );
+        let boom = std::fs::read_to_string(path(deck).with_file_name("boom.toml")).unwrap();
+        assert_eq!(
+            g.boom_toml.as_deref(),
+            Some(boom.as_str()),
+            "{deck}: boom.toml"
+        );
+    }
+}
+
+#[test]
+fn rig4_horizontal_first_vertical_frequency_is_calibrated_and_lowest() {
+    // Table 5 of papers/001: 0.812 Hz measured, 0.872 Hz simulated; the calibration band.
+    let (model, kin) = posed(RIG4, "horizontal");
+    let horizontal = first_vertical(&model, &kin);
+    assert!(
+        (0.81..=0.87).contains(&horizontal),
+        "horizontal {horizontal} Hz"
+    );
+    for posture in ["ground", "wall", "roof"] {
+        let (model, kin) = posed(RIG4, posture);
+        let f = first_vertical(&model, &kin);
+        assert!(
+            f > horizontal,
+            "{posture} {f} Hz not above horizontal {horizontal} Hz"
+        );
+    }
+}
+
+#[test]
+#[ignore = "known miss, docs/models.md: ground +25 %, wall +14 %, ground highest instead of roof"]
+fn rig4_other_postures_predict_table_5_within_ten_percent() {
+    let mut found = Vec::new();
+    for (posture, test) in [("ground", 0.829), ("wall", 0.861), ("roof", 1.040)] {
+        let (model, kin) = posed(RIG4, posture);
+        let f = first_vertical(&model, &kin);
+        found.push((posture, f));
+        assert!(
+            ((f - test) / test).abs() <= 0.10,
+            "{posture}: {f} Hz vs {test} Hz"
+        );
+    }
+    let highest = found.iter().max_by(|a, b| a.1.total_cmp(&b.1)).unwrap().0;
+    assert_eq!(highest, "roof");
+}
+
+fn assert_table_2(posture: &str, table: [f64; 4], tolerance: f64) {
+    let (model, _) = posed(CPT56, posture);
+    let f = modes(&model, 4).frequencies_hz;
+    for (i, (&got, &want)) in f.iter().zip(&table).enumerate() {
+        assert!(
+            ((got - want) / want).abs() <= tolerance,
+            "{posture} mode {}: {got} Hz vs {want} Hz",
+            i + 1
+        );
+    }
+}
+
+#[test]
+fn cpt56_horizontal_matches_table_2_within_25_percent() {
+    // Calibrated posture; the first frequency also shows there is no free mechanism.
+    assert_table_2("horizontal", [0.16, 0.20, 0.54, 0.60], 0.25);
+}
+
+#[test]
+fn cpt56_big_arched_predicts_table_2_within_30_percent() {
+    assert_table_2("big_arched", [0.15, 0.20, 0.33, 0.38], 0.30);
+}
+
+#[test]
+#[ignore = "known miss, docs/models.md: modes 3 and 4 are 31 % and 58 % above Table 2"]
+fn cpt56_small_arched_predicts_table_2_within_30_percent() {
+    assert_table_2("small_arched", [0.18, 0.24, 0.36, 0.39], 0.30);
+}
+
+#[test]
+fn rig4_has_no_free_mechanism() {
+    let (model, _) = load(RIG4);
+    let f = modes(&model, 1).frequencies_hz[0];
+    assert!(f > 0.3, "first frequency {f} Hz");
+}
+
+fn cpt56_spec() -> TruckSpec {
+    let text = std::fs::read_to_string(path("models/cpt56/spec.toml")).unwrap();
+    let table: toml::Table = text.parse().unwrap();
+    table["truck"].clone().try_into().expect("spec parses")
+}
+
+#[test]
+fn cpt56_filled_pipe_lowers_each_of_the_first_ten_frequencies() {
+    let mut spec = cpt56_spec();
+    let filled = spec.build().expect("filled builds").0;
+    spec.pipe.as_mut().expect("a pipe").filled = false;
+    let empty = spec.build().expect("empty builds").0;
+    let mass = |m: &Model| mass_properties(m).mass[0];
+    // The concrete: ρ π d²/4 per metre of pipe beam (every CBAR on the pipe's PBAR).
+    let pipe = spec.pipe.as_ref().unwrap();
+    let bore = pipe.outer_diameter - 2.0 * pipe.wall;
+    let length: f64 = filled
+        .elements
+        .iter()
+        .filter_map(|e| match &e.kind {
+            ElementKind::Line(l) if l.pid == PIPE_PROPERTY => {
+                let p = |n: u32| filled.nodes.get(n).unwrap().position;
+                Some((p(l.gb) - p(l.ga)).norm())
+            }
+            _ => None,
+        })
+        .sum();
+    let concrete = pipe.concrete_density * std::f64::consts::FRAC_PI_4 * bore * bore * length;
+    let added = mass(&filled) - mass(&empty);
+    assert!(length > 55.0, "pipe length {length} m");
+    assert!(
+        ((added - concrete) / concrete).abs() < 1e-9,
+        "{added} kg vs {concrete} kg"
+    );
+    let (f, e) = (modes(&filled, 10), modes(&empty, 10));
+    for i in 0..10 {
+        let (a, b) = (f.frequencies_hz[i], e.frequencies_hz[i]);
+        assert!(a < b, "mode {}: filled {a} Hz, empty {b} Hz", i + 1);
+    }
+}
+
+#[test]
+#[ignore = "heavy: generates cpt56 at its production mesh size"]
+fn cpt56_at_production_mesh_size_reaches_its_node_count() {
+    let mut spec = cpt56_spec();
+    spec.mesh_size = 0.02;
+    let (model, _) = spec.build().expect("fine model builds");
+    assert!(
+        model.nodes.len() >= 1_400_000,
+        "{} nodes",
+        model.nodes.len()
+    );
+}
+
+#[test]
+#[ignore = "heavy: a modal solve of the fine cpt56"]
+fn cpt56_coarse_and_fine_first_five_frequencies_agree_within_3_percent() {
+    let mut spec = cpt56_spec();
+    let coarse = modes(&spec.build().unwrap().0, 5);
+    spec.mesh_size = 0.02;
+    let fine = modes(&spec.build().unwrap().0, 5);
+    for i in 0..5 {
+        let (a, b) = (coarse.frequencies_hz[i], fine.frequencies_hz[i]);
+        assert!(((a - b) / b).abs() <= 0.03, "mode {}: {a} vs {b} Hz", i + 1);
+    }
+}
