@@ -255,7 +255,7 @@ fn cpt56_filled_pipe_lowers_each_of_the_first_ten_frequencies() {
 }
 
 #[test]
-#[ignore = "heavy: generates cpt56 at its production mesh size"]
+#[ignore = "heavy, and a known miss (docs/models.md): 386 k grids at 0.02 m"]
 fn cpt56_at_production_mesh_size_reaches_its_node_count() {
     let mut spec = cpt56_spec();
     spec.mesh_size = 0.02;
