@@ -279,3 +279,41 @@ fn cpt56_coarse_and_fine_first_five_frequencies_agree_within_3_percent() {
         assert!(((a - b) / b).abs() <= 0.03, "mode {}: {a} vs {b} Hz", i + 1);
     }
 }
+
+#[test]
+fn generate_model_builds_the_model_with_its_mechanism_at_the_mesh_size_asked() {
+    use boomdyn::script::new_engine;
+    use std::sync::{atomic::AtomicBool, Arc};
+    let engine = new_engine(Arc::new(AtomicBool::new(false)));
+    let spec = path("models/rig4/spec.toml").display().to_string();
+    let nodes = generate_from_file(Path::new(&spec), Some(0.1))
+        .unwrap()
+        .model
+        .nodes
+        .len();
+    let script = format!(
+        r#"let m = generate_model("{spec}", #{{ mesh_size: 0.1 }}); set_posture(m, "roof"); m.to_string()"#
+    );
+    let text: String = engine.eval(&script).expect("script runs");
+    assert!(
+        text.starts_with(&format!("Model(generated: {nodes} nodes")),
+        "{text}"
+    );
+    assert!(
+        nodes < 2348,
+        "0.1 m is coarser than the spec's 0.05 m: {nodes} grids"
+    );
+    for (options, word) in [
+        ("#{ mesh: 0.1 }", "mesh"),
+        ("#{ mesh_size: -1.0 }", "mesh_size"),
+    ] {
+        let err = engine
+            .eval::<rhai::Dynamic>(&format!(r#"generate_model("{spec}", {options})"#))
+            .expect_err("bad option")
+            .to_string();
+        assert!(
+            err.contains("generate_model") && err.contains(word),
+            "{err}"
+        );
+    }
+}
