@@ -317,3 +317,34 @@ fn generate_model_builds_the_model_with_its_mechanism_at_the_mesh_size_asked() {
         );
     }
 }
+
+#[test]
+fn bad_specs_are_errors_naming_the_file_and_the_field() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(path("models/rig4/spec.toml")).unwrap();
+    for (from, to, words) in [
+        (
+            "mass = 88.0",
+            "mass = 8.0",
+            "booms[0] (boom1): its plates weigh",
+        ),
+        ("mass = 88.0", "masss = 88.0", "masss"),
+        (
+            "max_deg = 80.0",
+            "max_deg = 200.0",
+            "(boom1): joint `boom1`: angle 200° is outside",
+        ),
+        (
+            "mesh_size = 0.05",
+            "mesh_size = 0.0",
+            "mesh_size must be positive",
+        ),
+    ] {
+        let spec = dir.path().join("spec.toml");
+        std::fs::write(&spec, text.replacen(from, to, 1)).unwrap();
+        let err = generate_from_file(&spec, None)
+            .expect_err("a bad spec")
+            .to_string();
+        assert!(err.contains("spec.toml") && err.contains(words), "{err}");
+    }
+}

@@ -249,8 +249,8 @@ impl TruckSpec {
         // The base of the chain: the turntable on a truck, else a clamped rigid base.
         let (base_name, base_body, base_part) = match &self.chassis {
             Some(c) => {
-                let tt = b.chassis(c)?;
-                ("turntable".to_string(), 1, Some(tt))
+                let (body, tt) = b.chassis(c)?;
+                ("turntable".to_string(), body, Some(tt))
             }
             None => ("base".to_string(), b.asm.body("base")?, None),
         };
@@ -453,9 +453,9 @@ impl Builder<'_> {
         Ok(())
     }
 
-    /// Body 0 the chassis (subframe, slewing ring, legs, pads, masses), body 1 the turntable;
-    /// returns the turntable part.
-    fn chassis(&mut self, c: &ChassisSpec) -> Result<BoxPart, String> {
+    /// The chassis body (subframe, slewing ring, legs, pads, masses) and the turntable body;
+    /// returns the turntable's body and part.
+    fn chassis(&mut self, c: &ChassisSpec) -> Result<(usize, BoxPart), String> {
         let spec = self.spec;
         let chassis = self.asm.body("chassis")?;
         let turntable = self.asm.body("turntable")?;
@@ -515,7 +515,7 @@ impl Builder<'_> {
                 Vector3::new(face, q.y, q.z)
             })?;
         }
-        Ok(tt)
+        Ok((turntable, tt))
     }
 
     fn anchor_at(&mut self, b: usize, part: &BoxPart, s: usize) -> Result<u32, String> {
