@@ -348,3 +348,43 @@ fn bad_specs_are_errors_naming_the_file_and_the_field() {
         assert!(err.contains("spec.toml") && err.contains(words), "{err}");
     }
 }
+
+#[test]
+fn the_command_line_checks_the_decks_and_generates_deck_and_boom_toml() {
+    use std::process::Command;
+    let bin = env!("CARGO_BIN_EXE_boomdyn");
+    for deck in [RIG4, CPT56] {
+        let out = Command::new(bin)
+            .arg("check")
+            .arg(path(deck))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{deck}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let deck = dir.path().join("rig4.bdf");
+    let out = Command::new(bin)
+        .args([
+            "generate",
+            &path("models/rig4/spec.toml").display().to_string(),
+            "-o",
+        ])
+        .arg(&deck)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let read = |p: &Path| std::fs::read_to_string(p).unwrap();
+    assert_eq!(read(&deck), read(&path(RIG4)));
+    assert_eq!(
+        read(&dir.path().join("boom.toml")),
+        read(&path("models/rig4/boom.toml"))
+    );
+}
