@@ -35,6 +35,7 @@
 pub mod error;
 pub mod excitation;
 mod files;
+mod generate;
 mod help;
 mod inspect;
 mod json;
@@ -66,6 +67,7 @@ pub const MAX_OPERATIONS: u64 = 50_000_000;
 pub fn new_engine(cancel: Arc<AtomicBool>) -> Engine {
     let mut registry = Registry::new();
     model::register(&mut registry);
+    generate::register(&mut registry);
     kinematics::register(&mut registry);
     posture::register(&mut registry);
     inspect::register(&mut registry);
