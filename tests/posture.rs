@@ -607,3 +607,76 @@ fn posture_reports_the_cylinder_stiffness_at_the_current_stroke() {
     assert!((k[0].unwrap() - pbush_k1(91)).abs() <= 1e-12 * pbush_k1(91));
     assert!((k[1].unwrap() - pbush_k1(92)).abs() <= 1e-12 * pbush_k1(92));
 }
+
+#[test]
+fn cylinder_barrel_and_rod_bodies_turn_along_the_cylinder() {
+    // Barrel 41–42 pinned at D (node 3), rod 43–44 pinned at H (node 33), as bars of their own.
+    let extra = "\
+PBAR,5,1,0.002,1e-7,1e-7,2e-7
+PBAR,6,1,0.001,1e-7,1e-7,2e-7
+GRID,41,,-2.,0.,0.5,5
+GRID,42,,-1.08,0.,0.34
+GRID,43,,-0.62,0.,0.26
+GRID,44,,0.3,0.,0.1,5
+CBAR,41,5,41,42,0.,1.,0.
+CBAR,43,6,43,44,0.,1.,0.
+RBE2,805,3,12345,41
+RBE2,806,33,12345,44
+ENDDATA";
+    let deck = six_bar::DECK.replace("ENDDATA", extra);
+    let toml = six_bar::BOOM_TOML
+        .replace(
+            "rocker_body = \"rocker1\"",
+            "rocker_body = \"rocker1\"\nbarrel_body = \"barrel1\"\nrod_body = \"rod1\"",
+        )
+        .replace(
+            "[[joints]]",
+            "[[bodies]]\nname = \"barrel1\"\nproperties = [5]\n\n[[bodies]]\nname = \"rod1\"\nproperties = [6]\n\n[[joints]]",
+        );
+    let mut model = bdf::read_text(Path::new("six_bar.bdf"), &deck)
+        .unwrap()
+        .model;
+    let file = Path::new("boom.toml");
+    let mut kin = Kinematics::new(file, BoomToml::parse(file, &toml).unwrap(), &mut model).unwrap();
+    let lengths = edge_lengths(&model);
+    let range = kin.linkage(0).unwrap().range().clone();
+    for k in 0..=6 {
+        let theta = range.min_angle + (range.max_angle - range.min_angle) * k as f64 / 6.0;
+        kin.set_posture(&mut model, &posture(0.0, JointInput::Relative(vec![theta])))
+            .unwrap();
+        for (a, b) in [(3, 41), (33, 44)] {
+            let gap = (pos(&model, a) - pos(&model, b)).norm();
+            assert!(gap < 1e-9, "θ = {theta}: pin {a}-{b} opens by {gap}");
+        }
+        // Barrel and rod stay on the cylinder's line D–H.
+        let (d, h) = (pos(&model, 3), pos(&model, 33));
+        let u = (h - d).normalize();
+        for n in [42, 43] {
+            let off = (pos(&model, n) - d).cross(&u).norm();
+            assert!(
+                off < 1e-9,
+                "θ = {theta}: node {n} is {off} off the cylinder axis"
+            );
+        }
+        for ((id, before), (_, after)) in lengths.iter().zip(edge_lengths(&model)) {
+            if *id < 900 {
+                assert!((after - before).abs() < 1e-9 * before, "element {id}");
+            }
+        }
+    }
+    // Cylinder bodies need the joint's linkage.
+    let direct = BOOM_TOML.replace(
+        "name = \"boom1\"\nparent",
+        "name = \"boom1\"\nbarrel_body = \"boom2\"\nparent",
+    );
+    let mut model = bdf::read_text(Path::new("three_body.bdf"), DECK)
+        .unwrap()
+        .model;
+    let err = Kinematics::new(file, BoomToml::parse(file, &direct).unwrap(), &mut model)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("barrel_body") && err.contains("moved by another joint"),
+        "{err}"
+    );
+}

@@ -65,6 +65,10 @@ pub struct JointSpec {
     pub link_body: Option<String>,
     /// Six-bar only: the body of the rocker G–I–H, placed by G and I of the closure.
     pub rocker_body: Option<String>,
+    /// The cylinder barrel as a body of its own: pinned at D, turned along D–H.
+    pub barrel_body: Option<String>,
+    /// The cylinder rod as a body of its own: pinned at H, turned along D–H.
+    pub rod_body: Option<String>,
     pub min_deg: f64,
     pub max_deg: f64,
 }
@@ -365,10 +369,20 @@ impl BoomToml {
             for (field, body) in [
                 ("link_body", &joint.link_body),
                 ("rocker_body", &joint.rocker_body),
+                ("barrel_body", &joint.barrel_body),
+                ("rod_body", &joint.rod_body),
             ] {
                 let Some(body) = body else { continue };
-                if joint.linkage.as_ref().map(|l| l.kind.as_str()) != Some("six_bar") {
-                    return Err(invalid(key(field), "only a six_bar linkage has one".into()));
+                let kind = joint.linkage.as_ref().map(|l| l.kind.as_str());
+                if field.starts_with("link") || field.starts_with("rocker") {
+                    if kind != Some("six_bar") {
+                        return Err(invalid(key(field), "only a six_bar linkage has one".into()));
+                    }
+                } else if kind.is_none() || joint.cylinder.is_none() {
+                    return Err(invalid(
+                        key(field),
+                        "a cylinder body needs the joint's linkage and cylinder".into(),
+                    ));
                 }
                 if self.body_index(body).is_none() {
                     return Err(invalid(key(field), format!("unknown body `{body}`")));
@@ -381,7 +395,7 @@ impl BoomToml {
                 let uses = self
                     .joints
                     .iter()
-                    .flat_map(|o| [&o.link_body, &o.rocker_body])
+                    .flat_map(|o| [&o.link_body, &o.rocker_body, &o.barrel_body, &o.rod_body])
                     .filter(|b| b.as_ref() == Some(body))
                     .count();
                 if in_chain || uses > 1 {

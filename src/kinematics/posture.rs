@@ -125,6 +125,9 @@ struct Joint {
     /// Six-bar link and rocker bodies, moved by the closure.
     link: Option<usize>,
     rocker: Option<usize>,
+    /// Cylinder barrel and rod bodies, turned along D–H about D and H.
+    barrel: Option<usize>,
+    rod: Option<usize>,
     /// The joint plane in the parent's reference frame: unit x along the parent boom and z up
     /// (z = x × pin axis), which map the linkage's 2-D points to the mesh.
     plane_x: Vector3<f64>,
@@ -165,6 +168,23 @@ impl Joint {
         let rocker = Isometry3::translation(shift.x, shift.y, shift.z)
             * self.turn(signed_angle(then.i - then.g, now.i - now.g), g_then);
         Some((link, rocker))
+    }
+}
+
+impl Joint {
+    /// The transforms, relative to the parent's, of the cylinder barrel (about D) and rod
+    /// (about H) at θ: both turn in the joint plane by the change of the D–H direction, the rod
+    /// also follows H.
+    fn cylinder_transforms(&self, theta: f64) -> Option<(Isometry3<f64>, Isometry3<f64>)> {
+        let l = self.linkage.as_ref()?;
+        let d = l.base();
+        let (now, then) = (l.head(theta)?, l.head(self.reference)?);
+        let turn = signed_angle(then - d, now - d);
+        let barrel = self.turn(turn, self.in_mesh(l, d));
+        let (h_then, h_now) = (self.in_mesh(l, then), self.in_mesh(l, now));
+        let shift = h_now - h_then;
+        let rod = Isometry3::translation(shift.x, shift.y, shift.z) * self.turn(turn, h_then);
+        Some((barrel, rod))
     }
 }
 
@@ -372,6 +392,8 @@ impl Kinematics {
                 cylinder,
                 link: body(&js.link_body),
                 rocker: body(&js.rocker_body),
+                barrel: body(&js.barrel_body),
+                rod: body(&js.rod_body),
                 plane_x: Vector3::x(),
                 plane_z: Vector3::z(),
                 min,
@@ -444,7 +466,10 @@ impl Kinematics {
             x_parent = x_child;
         }
         for (j, joint) in joints.iter().enumerate() {
-            if joint.link.is_none() && joint.rocker.is_none() {
+            if [joint.link, joint.rocker, joint.barrel, joint.rod]
+                .iter()
+                .all(Option::is_none)
+            {
                 continue;
             }
             let key = format!("joints[{j}] ({}).linkage", joint.name);
@@ -453,7 +478,7 @@ impl Kinematics {
                 return Err(invalid(
                     file,
                     key,
-                    "link and rocker bodies need the linkage and its cylinder",
+                    "link, rocker and cylinder bodies need the linkage and its cylinder",
                 ));
             };
             let base = match model.elements.get(*eid).map(|e| &e.kind) {
@@ -471,7 +496,8 @@ impl Kinematics {
                     format!("point D lies {gap:e} from the base node (GA) of cylinder CBUSH {eid}: the joint-plane points do not match the mesh"),
                 ));
             }
-            if joint.six_bar_transforms(joint.reference).is_none() {
+            let six_bar_bodies = joint.link.is_some() || joint.rocker.is_some();
+            if six_bar_bodies && joint.six_bar_transforms(joint.reference).is_none() {
                 return Err(invalid(
                     file,
                     key,
@@ -930,6 +956,14 @@ impl Kinematics {
                 }
                 if let Some(b) = j.rocker {
                     t[b] = t[j.parent] * rocker;
+                }
+            }
+            if let Some((barrel, rod)) = j.cylinder_transforms(theta) {
+                if let Some(b) = j.barrel {
+                    t[b] = t[j.parent] * barrel;
+                }
+                if let Some(b) = j.rod {
+                    t[b] = t[j.parent] * rod;
                 }
             }
         }
