@@ -78,6 +78,31 @@ fn help_lists_every_registered_function() {
     }
 }
 
+/// docs/script-reference.md is the engine's `help_markdown()`; regenerate it with
+/// `BOOMDYN_BLESS=1 cargo test --test script_engine script_reference`.
+#[test]
+fn script_reference_in_docs_is_current() {
+    let engine = engine();
+    let text = eval_string(&engine, "help_markdown()");
+    for (name, _) in registered_functions(&engine) {
+        let name = name
+            .strip_prefix("get$")
+            .or_else(|| name.strip_prefix("set$"))
+            .unwrap_or(&name)
+            .to_string();
+        assert!(text.contains(&format!("### `{name}`")), "{name} missing");
+    }
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/script-reference.md");
+    if std::env::var_os("BOOMDYN_BLESS").is_some() {
+        std::fs::write(path, &text).unwrap();
+    }
+    let doc = std::fs::read_to_string(path).unwrap_or_default();
+    assert!(
+        doc == text,
+        "docs/script-reference.md is out of date: BOOMDYN_BLESS=1 cargo test --test script_engine script_reference"
+    );
+}
+
 #[test]
 fn help_of_load_model_shows_signature_doc_and_example() {
     let text = eval_string(&engine(), r#"help("load_model")"#);

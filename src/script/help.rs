@@ -223,6 +223,38 @@ impl Index {
         out
     }
 
+    /// The whole reference as Markdown: per topic, every function's signatures and doc comment
+    /// (docs/script-reference.md is this text).
+    fn markdown(&self) -> String {
+        let mut out = String::from(
+            "# Script reference\n\nGenerated from the engine's own metadata by `help_markdown()` \
+             (tests/script_engine.rs checks that this file is current).\n",
+        );
+        for topic in &self.topics {
+            let _ = writeln!(out, "\n## {}\n\n{}\n", topic.name, topic.about);
+            let mut names: Vec<&str> = Vec::new();
+            for f in &topic.functions {
+                if !names.contains(&f.lookup_name()) {
+                    names.push(f.lookup_name());
+                }
+            }
+            for name in names {
+                let _ = writeln!(out, "### `{name}`\n");
+                let mut docs: Vec<&str> = Vec::new();
+                for f in topic.functions.iter().filter(|f| f.lookup_name() == name) {
+                    let _ = writeln!(out, "    {}", f.signature(self));
+                    if !docs.contains(&f.doc.as_str()) {
+                        docs.push(&f.doc);
+                    }
+                }
+                for doc in docs {
+                    let _ = write!(out, "\n{doc}\n\n");
+                }
+            }
+        }
+        out
+    }
+
     /// The text of `help(name)`: every overload's signature, then the doc comments.
     fn describe(&self, name: &str) -> Option<String> {
         let mut out = String::new();
@@ -271,6 +303,14 @@ const HELP_ALL: &str = "\
 /// help()
 /// ```";
 
+const HELP_MARKDOWN: &str = "\
+/// The whole reference as Markdown, by topic: every function's signatures and documentation.
+/// docs/script-reference.md is this text.
+///
+/// ```rhai
+/// write_text(\"out/script-reference.md\", help_markdown());
+/// ```";
+
 const HELP_ONE: &str = "\
 /// Shows one function in full: its signature(s), units, errors and an example.
 ///
@@ -309,5 +349,12 @@ pub(super) fn register(registry: &mut Registry) {
                 })
             },
         );
+    let index = registry.index.clone();
+    FuncRegistration::new("help_markdown")
+        .with_comments([HELP_MARKDOWN])
+        .with_params_info(["String"])
+        .set_into_module(&mut module, move || {
+            index.get().map(Index::markdown).unwrap_or_default()
+        });
     registry.add_topic("help", "this reference", module);
 }
