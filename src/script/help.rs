@@ -240,11 +240,20 @@ impl Index {
             }
             for name in names {
                 let _ = writeln!(out, "### `{name}`\n");
+                // Overloads in a fixed order: the metadata's order varies from run to run.
+                let mut overloads: Vec<(String, &str)> = topic
+                    .functions
+                    .iter()
+                    .filter(|f| f.lookup_name() == name)
+                    .map(|f| (f.signature(self), f.doc.as_str()))
+                    .collect();
+                overloads.sort();
+                overloads.dedup();
                 let mut docs: Vec<&str> = Vec::new();
-                for f in topic.functions.iter().filter(|f| f.lookup_name() == name) {
-                    let _ = writeln!(out, "    {}", f.signature(self));
-                    if !docs.contains(&f.doc.as_str()) {
-                        docs.push(&f.doc);
+                for (signature, doc) in &overloads {
+                    let _ = writeln!(out, "    {signature}");
+                    if !docs.contains(doc) {
+                        docs.push(doc);
                     }
                 }
                 for doc in docs {
