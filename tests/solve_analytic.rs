@@ -383,3 +383,30 @@ fn progress_is_reported_and_bad_options_are_rejected() {
         Err(ModalError::InvalidInput(_))
     ));
 }
+
+#[test]
+fn a_set_cancel_flag_stops_the_lanczos_after_one_step() {
+    use std::sync::atomic::AtomicBool;
+    use std::sync::Arc;
+    let (kk, mm) = chain(1000, 3.0e4, |_| 2.5, true);
+    let opts = ModalOptions {
+        cancel: Some(Arc::new(AtomicBool::new(true))),
+        ..lanczos_opts(12)
+    };
+    match solve_modes(&kk, &mm, &opts, &quiet) {
+        Err(ModalError::Interrupted { iterations }) => assert_eq!(iterations, 1),
+        other => panic!("expected an interruption, got {other:?}"),
+    }
+    // The same solve with the flag clear runs to the end.
+    let opts = ModalOptions {
+        cancel: Some(Arc::new(AtomicBool::new(false))),
+        ..lanczos_opts(12)
+    };
+    assert_eq!(
+        solve_modes(&kk, &mm, &opts, &quiet)
+            .unwrap()
+            .eigenvalues
+            .len(),
+        12
+    );
+}

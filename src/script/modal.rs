@@ -51,13 +51,18 @@ mod api {
     /// Options: `count` (number of modes; default: the deck's EIGRL/EIGR ND), `from_hz`, `to_hz`
     /// (frequency range), `spc` (SPC set id; default: the case control's), `mass` ("lumped" or
     /// "coupled"; default: PARAM,COUPMASS). Shapes are normalised to unit generalised mass.
+    /// Ctrl-C in the REPL stops the solve after the current Lanczos step.
     ///
     /// ```rhai
     /// let modes = run_modal(m, #{ count: 30 });
     /// print(modes.frequencies());
     /// ```
     #[rhai_fn(return_raw)]
-    pub fn run_modal(m: ModelHandle, opts: rhai::Map) -> Result<ModesHandle, Box<EvalAltResult>> {
+    pub fn run_modal(
+        ctx: NativeCallContext,
+        m: ModelHandle,
+        opts: rhai::Map,
+    ) -> Result<ModesHandle, Box<EvalAltResult>> {
         const F: &str = "run_modal";
         let o = Options::new(F, &opts, &["count", "from_hz", "to_hz", "spc", "mass"])?;
         let count = match opts.get("count") {
@@ -91,6 +96,11 @@ mod api {
             count,
             range_hz: (o.number("from_hz")?, o.number("to_hz")?),
             assembly: AssemblyOptions { spc_set: spc, mass },
+            // Ctrl-C in the REPL stops a long solve between Lanczos steps.
+            cancel: ctx
+                .tag()
+                .and_then(|t| t.clone().try_cast::<crate::script::sweep::SweepContext>())
+                .map(|c| c.cancel),
         };
         let loaded = m.read();
         let modes = normal_modes(&loaded.model, &request, &|_| {}).map_err(|e| failed(F, e))?;

@@ -50,6 +50,13 @@ pub enum ModalError {
         iterations: usize,
     },
 
+    /// The caller's cancel flag was set (Ctrl-C in the REPL).
+    #[error("interrupted after {iterations} Lanczos block steps")]
+    Interrupted {
+        /// Block Lanczos steps taken.
+        iterations: usize,
+    },
+
     /// A returned mode failed the final residual check with the true K and M.
     #[error("mode {mode} (lambda = {eigenvalue:e}) failed the residual check: {residual:e} > {tolerance:e}")]
     ResidualCheck {

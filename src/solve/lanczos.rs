@@ -42,6 +42,8 @@ pub(crate) const SCALE_GAP: f64 = 1e3;
 pub(crate) enum Stop {
     /// Step budget exhausted with this many modes converged.
     Budget(usize),
+    /// The progress callback asked to stop.
+    Interrupted,
     /// A re-factorization failed.
     Failed(ModalError),
 }
@@ -396,7 +398,7 @@ impl<'a> BlockLanczos<'a> {
         &mut self,
         want: usize,
         budget: usize,
-        progress: &mut dyn FnMut(usize, usize),
+        progress: &mut dyn FnMut(usize, usize) -> bool,
         reshift: &mut dyn FnMut(f64) -> Result<Option<ShiftedFactor<'a>>, ModalError>,
     ) -> Result<(), Stop> {
         loop {
@@ -441,7 +443,9 @@ impl<'a> BlockLanczos<'a> {
             let ritz = self.ritz();
             let k = ritz.theta.len();
             let lead = (0..k).take_while(|&i| self.converged(&ritz, i)).count();
-            progress(self.steps, nl + lead.min(r));
+            if !progress(self.steps, nl + lead.min(r)) {
+                return Err(Stop::Interrupted);
+            }
             if lead >= r {
                 let lock: Vec<usize> = (0..r).collect();
                 let keep: Vec<usize> = (r..k).collect();

@@ -454,7 +454,8 @@ impl<'a> Solver<'a> {
                             iteration: it,
                             converged: conv,
                             wanted: want,
-                        })
+                        });
+                        !cancelled(opts)
                     },
                     &mut |lambda_next| {
                         // leave the tiny default shift once the modes near it
@@ -481,6 +482,11 @@ impl<'a> Solver<'a> {
                         })
                     }
                     Err(Stop::Failed(e)) => return Err(e),
+                    Err(Stop::Interrupted) => {
+                        return Err(ModalError::Interrupted {
+                            iterations: l.steps,
+                        })
+                    }
                 }
             }
             self.stats.seconds.lanczos += t_iter.elapsed().as_secs_f64();
@@ -634,4 +640,11 @@ fn validate(opts: &ModalOptions) -> Result<(), ModalError> {
         return bad("block_size, tolerance and residual_tolerance must be positive");
     }
     Ok(())
+}
+
+/// Whether the caller's cancel flag is set.
+fn cancelled(opts: &ModalOptions) -> bool {
+    opts.cancel
+        .as_ref()
+        .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
 }

@@ -32,6 +32,8 @@ pub struct ModesRequest {
     /// Frequency range in Hz.
     pub range_hz: (Option<f64>, Option<f64>),
     pub assembly: AssemblyOptions,
+    /// Set by the caller to stop the solve (Ctrl-C in the REPL).
+    pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// Modes of a model, unit generalised mass.
@@ -229,6 +231,7 @@ pub fn normal_modes(
             to_lambda(range_hz.0.filter(|&f| f > 0.0)),
             to_lambda(range_hz.1),
         ),
+        cancel: request.cancel.clone(),
         ..Default::default()
     };
     let solution = solve_modes(&k, &m, &opts, progress).map_err(|e| match e {

@@ -65,6 +65,8 @@ pub struct ModalOptions {
     pub cluster_tolerance: f64,
     /// Parallelism for factorizations, solves and GEMMs.
     pub par: Par,
+    /// Set by the caller to stop the solve (checked after every Lanczos block step).
+    pub cancel: Option<std::sync::Arc<std::sync::atomic::AtomicBool>>,
 }
 
 impl Default for ModalOptions {
@@ -83,6 +85,7 @@ impl Default for ModalOptions {
             pivot_tolerance: 1e-14,
             cluster_tolerance: 1e-6,
             par: Par::Seq,
+            cancel: None,
         }
     }
 }
