@@ -347,3 +347,37 @@ fn excitation_summary_lists_the_peak_force_of_every_load_point() {
         );
     }
 }
+
+#[test]
+fn ctrl_c_stops_a_running_modal_solve_and_keeps_the_session() {
+    let dir = tempfile::tempdir().unwrap();
+    let history = dir.path().join("history");
+    let deck = concat!(env!("CARGO_MANIFEST_DIR"), "/models/cpt56/cpt56.bdf");
+    let load = format!("let m = load_model({deck:?}); let x = 5;\r");
+    // 120 modes of the truck take well over ten seconds: Ctrl-C lands in the Lanczos.
+    let keys = [
+        (load.as_str(), 1500),
+        ("let modes = run_modal(m, #{ count: 120 });\r", 5000),
+        ("\x03", 1500),
+        ("x + 1\r", 500),
+        ("\x04", 300),
+    ];
+    let start = Instant::now();
+    let Some(out) = terminal_session(&history, &keys) else {
+        eprintln!("skipped: util-linux `script` is not installed");
+        return;
+    };
+    let stop = out
+        .find("interrupted after")
+        .unwrap_or_else(|| panic!("the solve was not interrupted: {out}"));
+    assert!(
+        out[stop..].contains("\n6\r") || out[stop..].contains("\r\n6"),
+        "{out}"
+    );
+    // Well before the solve would have ended on its own.
+    assert!(
+        start.elapsed() < Duration::from_secs(25),
+        "{:?}",
+        start.elapsed()
+    );
+}

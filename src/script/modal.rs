@@ -103,7 +103,22 @@ mod api {
                 .map(|c| c.cancel),
         };
         let loaded = m.read();
-        let modes = normal_modes(&loaded.model, &request, &|_| {}).map_err(|e| failed(F, e))?;
+        // A progress bar on stderr, drawn only when stderr is a terminal.
+        let bar = indicatif::ProgressBar::new(0);
+        if let Ok(style) = indicatif::ProgressStyle::with_template(
+            "{prefix} [{bar:30}] {pos}/{len} modes, {msg} ({elapsed})",
+        ) {
+            bar.set_style(style.progress_chars("=> "));
+        }
+        bar.set_prefix("run_modal");
+        let progress = |p: crate::solve::ModalProgress| {
+            bar.set_length(p.wanted as u64);
+            bar.set_position(p.converged as u64);
+            bar.set_message(format!("{:?}", p.phase).to_lowercase());
+        };
+        let result = normal_modes(&loaded.model, &request, &progress);
+        bar.finish_and_clear();
+        let modes = result.map_err(|e| failed(F, e))?;
         let points = loaded
             .kinematics
             .as_ref()
