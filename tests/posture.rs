@@ -28,14 +28,19 @@ use std::path::Path;
 mod three_body;
 use three_body::{BOOM_TOML, DECK};
 
-fn setup() -> (Model, Kinematics) {
-    let mut model = bdf::read_text(Path::new("three_body.bdf"), DECK)
+/// A deck and its boom.toml as a model with its kinematics, or the boom.toml's error.
+fn build(deck: &str, boom_toml: &str) -> Result<(Model, Kinematics), String> {
+    let mut model = bdf::read_text(Path::new("deck.bdf"), deck)
         .expect("deck reads")
         .model;
     let file = Path::new("boom.toml");
-    let spec = BoomToml::parse(file, BOOM_TOML).expect("boom.toml parses");
-    let kin = Kinematics::new(file, spec, &mut model).expect("kinematics builds");
-    (model, kin)
+    let spec = BoomToml::parse(file, boom_toml).map_err(|e| e.to_string())?;
+    let kin = Kinematics::new(file, spec, &mut model).map_err(|e| e.to_string())?;
+    Ok((model, kin))
+}
+
+fn setup() -> (Model, Kinematics) {
+    build(DECK, BOOM_TOML).expect("kinematics builds")
 }
 
 fn pos(m: &Model, n: u32) -> Vector3<f64> {
@@ -461,13 +466,7 @@ fn posture_svg_draws_the_boom_plane_with_angles_strokes_and_tip() {
 mod six_bar;
 
 fn setup_six_bar(boom_toml: &str) -> Result<(Model, Kinematics), String> {
-    let mut model = bdf::read_text(Path::new("six_bar.bdf"), six_bar::DECK)
-        .expect("deck reads")
-        .model;
-    let file = Path::new("boom.toml");
-    let spec = BoomToml::parse(file, boom_toml).map_err(|e| e.to_string())?;
-    let kin = Kinematics::new(file, spec, &mut model).map_err(|e| e.to_string())?;
-    Ok((model, kin))
+    build(six_bar::DECK, boom_toml)
 }
 
 #[test]
@@ -533,13 +532,7 @@ fn six_bar_bodies_are_checked_against_the_mesh() {
         "name = \"boom1\"\nparent",
         "name = \"boom1\"\nlink_body = \"boom2\"\nparent",
     );
-    let file = Path::new("boom.toml");
-    let mut model = bdf::read_text(Path::new("three_body.bdf"), DECK)
-        .unwrap()
-        .model;
-    let err = Kinematics::new(file, BoomToml::parse(file, &direct).unwrap(), &mut model)
-        .unwrap_err()
-        .to_string();
+    let err = build(DECK, &direct).unwrap_err();
     assert!(err.contains("only a six_bar linkage has one"), "{err}");
 }
 
@@ -572,21 +565,14 @@ fn mixed_joint_inputs_equal_the_single_kind_they_stand_for() {
     let toml = format!(
         "{BOOM_TOML}\n[postures.mixed]\nslew = 10.0\njoints = [{{ absolute = 50.0 }}, {{ stroke = {stroke2} }}]\n"
     );
-    let file = Path::new("boom.toml");
-    let mut model2 = bdf::read_text(Path::new("three_body.bdf"), DECK)
-        .unwrap()
-        .model;
-    let mut kin2 =
-        Kinematics::new(file, BoomToml::parse(file, &toml).unwrap(), &mut model2).unwrap();
+    let (mut model2, mut kin2) = build(DECK, &toml).unwrap();
     let p = kin2.named("mixed").unwrap();
     kin2.set_posture(&mut model2, &p).unwrap();
     for (n, r) in model2.nodes.iter().zip(&reference) {
         assert!((n.position - r).norm() < 1e-9, "node {}", n.id);
     }
     let bad = toml.replace("{ absolute = 50.0 }", "{ absolute = 50.0, relative = 3.0 }");
-    let err = Kinematics::new(file, BoomToml::parse(file, &bad).unwrap(), &mut model2)
-        .unwrap_err()
-        .to_string();
+    let err = build(DECK, &bad).unwrap_err();
     assert!(err.contains("postures.mixed.joints[0]"), "{err}");
 }
 
@@ -633,11 +619,7 @@ ENDDATA";
             "[[joints]]",
             "[[bodies]]\nname = \"barrel1\"\nproperties = [5]\n\n[[bodies]]\nname = \"rod1\"\nproperties = [6]\n\n[[joints]]",
         );
-    let mut model = bdf::read_text(Path::new("six_bar.bdf"), &deck)
-        .unwrap()
-        .model;
-    let file = Path::new("boom.toml");
-    let mut kin = Kinematics::new(file, BoomToml::parse(file, &toml).unwrap(), &mut model).unwrap();
+    let (mut model, mut kin) = build(&deck, &toml).unwrap();
     let lengths = edge_lengths(&model);
     let range = kin.linkage(0).unwrap().range().clone();
     for k in 0..=6 {
@@ -669,12 +651,7 @@ ENDDATA";
         "name = \"boom1\"\nparent",
         "name = \"boom1\"\nbarrel_body = \"boom2\"\nparent",
     );
-    let mut model = bdf::read_text(Path::new("three_body.bdf"), DECK)
-        .unwrap()
-        .model;
-    let err = Kinematics::new(file, BoomToml::parse(file, &direct).unwrap(), &mut model)
-        .unwrap_err()
-        .to_string();
+    let err = build(DECK, &direct).unwrap_err();
     assert!(
         err.contains("barrel_body") && err.contains("moved by another joint"),
         "{err}"

@@ -609,12 +609,6 @@ impl Kinematics {
             .map(|j| (j.hinge, j.axis.into_inner()))
     }
 
-    /// The rigid transform of every body from the reference configuration to the posture of
-    /// slew `slew` and relative angles `relative` (radians), without checking ranges.
-    pub fn body_transforms(&self, slew: f64, relative: &[f64]) -> Vec<Isometry3<f64>> {
-        self.transforms(slew, relative)
-    }
-
     /// The current posture.
     pub fn state(&self) -> &PostureState {
         &self.state
@@ -936,8 +930,9 @@ impl Kinematics {
         Some(Matrix3::from_columns(&[x.into_inner(), y, z.into_inner()]))
     }
 
-    /// The rigid transform of every body from the reference configuration.
-    fn transforms(&self, slew: f64, relative: &[f64]) -> Vec<Isometry3<f64>> {
+    /// The rigid transform of every body from the reference configuration to the posture of
+    /// slew `slew` and relative angles `relative` (radians), without checking ranges.
+    pub fn transforms(&self, slew: f64, relative: &[f64]) -> Vec<Isometry3<f64>> {
         let mut t = vec![Isometry3::identity(); self.bodies.nodes.len()];
         if let Some(s) = &self.slew {
             if slew != s.reference {

@@ -180,7 +180,7 @@ pub fn rigid_motion(
         }
     }
     let state = kin.state().clone();
-    let start = kin.body_transforms(state.slew, &state.relative);
+    let start = kin.transforms(state.slew, &state.relative);
     let back = |b: usize, p: Vector3<f64>| start[b].inverse_transform_point(&Point3::from(p));
     // The raise axis n, in the current slew: −(pin axis) turned with the first parent.
     let raise = |j: usize| -> Vector3<f64> {
@@ -269,7 +269,7 @@ pub fn rigid_motion(
             })
             .collect::<Result<_, _>>()?;
         let angles: Vec<f64> = joints.iter().map(|m| m.angle).collect();
-        let transforms: Vec<Isometry3<f64>> = kin.body_transforms(state.slew, &angles);
+        let transforms: Vec<Isometry3<f64>> = kin.transforms(state.slew, &angles);
         let at = |b: usize, p: &Vector3<f64>| (transforms[b] * Point3::from(*p)).coords;
         // Forward pass along the chain: hinge, body rates and centre-of-gravity accelerations.
         let (mut omega, mut alpha) = (0.0, 0.0);

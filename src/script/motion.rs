@@ -4,6 +4,7 @@
 use super::error::{bad_argument, failed};
 use super::model::ModelHandle;
 use super::options::{to_number, Options};
+use super::response::output_in;
 use super::Registry;
 use crate::multibody::{rigid_motion, Drive, Motion, MotionOptions, Step};
 use nalgebra::Vector3;
@@ -251,18 +252,8 @@ mod api {
     /// ```
     #[rhai_fn(pure, return_raw)]
     pub fn path(r: &mut MotionHandle, point: Dynamic) -> Result<Array, Box<EvalAltResult>> {
-        let name = match point.as_int() {
-            Ok(i) => i.to_string(),
-            Err(_) => point.to_string(),
-        };
-        let i = r.0.names.iter().position(|n| *n == name).ok_or_else(|| {
-            bad_argument(
-                "path",
-                "point",
-                &format!("one of the motion's outputs ({})", r.0.names.join(", ")),
-                &name,
-            )
-        })?;
+        let id = output_in("path", &r.0.names, &r.0.points, &point)?;
+        let i = r.0.points.iter().position(|&p| p == id).unwrap_or_default();
         let p = &r.0.positions[i];
         Ok((0..r.0.times.len())
             .map(|k| Dynamic::from_array(floats([p[0][k], p[1][k], p[2][k]])))

@@ -361,7 +361,7 @@ pub(super) fn output_of(
 }
 
 /// The grid id of the output `point` (a name or an id) among `names`/`points`.
-fn output_in(
+pub(super) fn output_in(
     function: &str,
     names: &[String],
     points: &[u32],
