@@ -609,6 +609,26 @@ impl Kinematics {
             .map(|j| (j.hinge, j.axis.into_inner()))
     }
 
+    /// The cylinder of joint `index`: its CBUSH element id and its oil columns.
+    pub fn cylinder(&self, index: usize) -> Option<(u32, &Cylinder)> {
+        self.joints
+            .get(index)?
+            .cylinder
+            .as_ref()
+            .map(|(eid, c)| (*eid, c))
+    }
+
+    /// The bodies joint `index` moves besides its child: six-bar link and rocker, cylinder
+    /// barrel and rod.
+    pub fn linkage_bodies(&self, index: usize) -> Vec<usize> {
+        self.joints.get(index).map_or_else(Vec::new, |j| {
+            [j.link, j.rocker, j.barrel, j.rod]
+                .into_iter()
+                .flatten()
+                .collect()
+        })
+    }
+
     /// The current posture.
     pub fn state(&self) -> &PostureState {
         &self.state

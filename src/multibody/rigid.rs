@@ -18,6 +18,7 @@
 //! relation; the turntable and chassis do not move.
 
 use super::drive::Drive;
+use super::flexible::FlexibleHistory;
 use crate::fe::mass_properties::mass_properties_of;
 use crate::kinematics::{Kinematics, Linkage, LinkageError};
 use crate::model::Model;
@@ -52,6 +53,8 @@ pub struct Motion {
     pub names: Vec<String>,
     /// `positions[point][direction][time]` in basic.
     pub positions: Vec<[Vec<f64>; 3]>,
+    /// The flexible model's deflections and energy (None for the rigid model).
+    pub flexible: Option<FlexibleHistory>,
 }
 
 /// What stops a motion run.
@@ -73,6 +76,8 @@ pub enum MotionError {
     NotPlanar { joint: String },
     #[error("output {0} is not a grid of a body of the mechanism")]
     UnknownOutput(u32),
+    #[error("flexible model: {0}")]
+    Flexible(String),
     #[error("`{name}` = {value}: expected {expected}")]
     BadParameter {
         name: &'static str,
@@ -252,6 +257,7 @@ pub fn rigid_motion(
         points: options.outputs.clone(),
         names: options.outputs.iter().map(u32::to_string).collect(),
         positions: vec![std::array::from_fn(|_| Vec::with_capacity(samples)); outputs.len()],
+        flexible: None,
     };
     let g = options.gravity;
     for k in 0..samples {

@@ -36,6 +36,7 @@
 //! *A block orthogonalization procedure with constant synchronization
 //! requirements*, SIAM J. Sci. Comput. 23 (2002).
 
+pub mod component_modes;
 mod dense;
 mod error;
 mod factor;

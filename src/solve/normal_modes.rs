@@ -166,7 +166,7 @@ fn deck_selection(model: &Model) -> Result<DeckSelection, ModesError> {
 }
 
 /// Rigid-body motions of the reduced unknowns: six columns (Tx … Rz about the basic origin).
-fn rigid_body_vectors(model: &Model, dofs: &DofMap) -> Vec<[f64; 6]> {
+pub(crate) fn rigid_body_vectors(model: &Model, dofs: &DofMap) -> Vec<[f64; 6]> {
     let mut out = vec![[0.0; 6]; dofs.len()];
     for (r, row) in out.iter_mut().enumerate() {
         let p = dofs.owner_point(r);

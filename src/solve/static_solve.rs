@@ -7,8 +7,8 @@
 //! once with the modal solver's LDLᵀ ([`SymbolicPencil`] at shift σ = 0); every load case is one
 //! right-hand side of the same factor.
 
-use super::factor::SymbolicPencil;
-use super::normal_modes::Modes;
+use super::factor::{ShiftedFactor, SymbolicPencil};
+use super::normal_modes::{rigid_body_vectors, Modes};
 use super::{ModalError, ModalOptions};
 use crate::fe::assembly::{assemble, AssemblyOptions};
 use crate::fe::dofs::{AssemblyError, DofMap};
@@ -118,26 +118,8 @@ fn solve_cases(
     if let Some(modes) = modes {
         check_modes(modes, &dofs, k)?;
     }
-    let defaults = ModalOptions::default();
-    let pencil = SymbolicPencil::new(
-        k.as_ref(),
-        m.as_ref(),
-        defaults.ordering,
-        defaults.metis_min_dofs,
-    )?;
-    let singular = |dof: usize| {
-        let (node, component) = dofs.describe(dof);
-        StaticError::Singular { node, component }
-    };
-    let factor = match pencil.factor(k.as_ref(), m.as_ref(), 0.0, Par::Seq) {
-        Ok(f) => f,
-        Err(ModalError::Singular { dof, .. }) => return Err(singular(dof)),
-        Err(e) => return Err(e.into()),
-    };
-    let (pivot, dof) = factor.min_pivot();
-    if pivot <= defaults.pivot_tolerance {
-        return Err(singular(dof));
-    }
+    let pencil = stiffness_pencil(k, m)?;
+    let factor = factor_stiffness(&pencil, k, m, &dofs)?;
     let mut terms = Vec::new();
     for (b, chunk) in cases.chunks(block).enumerate() {
         // Generalised forces: the work of f through the basic translations of the grid.
@@ -161,6 +143,78 @@ fn solve_cases(
         visit(b * block, &dofs, rhs.as_ref())?;
     }
     Ok(dofs)
+}
+
+/// The symbolic analysis of K (and M's pattern) with the modal solver's default ordering.
+fn stiffness_pencil(
+    k: &faer::sparse::SparseColMat<usize, f64>,
+    m: &faer::sparse::SparseColMat<usize, f64>,
+) -> Result<SymbolicPencil, StaticError> {
+    let defaults = ModalOptions::default();
+    Ok(SymbolicPencil::new(
+        k.as_ref(),
+        m.as_ref(),
+        defaults.ordering,
+        defaults.metis_min_dofs,
+    )?)
+}
+
+/// LDLᵀ of K (shift 0); a zero or negative pivot names the unsupported component.
+fn factor_stiffness<'a>(
+    pencil: &'a SymbolicPencil,
+    k: &faer::sparse::SparseColMat<usize, f64>,
+    m: &faer::sparse::SparseColMat<usize, f64>,
+    dofs: &DofMap,
+) -> Result<ShiftedFactor<'a>, StaticError> {
+    let singular = |dof: usize| {
+        let (node, component) = dofs.describe(dof);
+        StaticError::Singular { node, component }
+    };
+    let factor = match pencil.factor(k.as_ref(), m.as_ref(), 0.0, Par::Seq) {
+        Ok(f) => f,
+        Err(ModalError::Singular { dof, .. }) => return Err(singular(dof)),
+        Err(e) => return Err(e.into()),
+    };
+    let (pivot, dof) = factor.min_pivot();
+    if pivot <= ModalOptions::default().pivot_tolerance {
+        return Err(singular(dof));
+    }
+    Ok(factor)
+}
+
+/// Static deflection of `model` under SPC set `spc_set` (`None`: the case control's) under its
+/// own weight in gravity `g` (basic, m/s²): K u = M T g with T the rigid translations, the
+/// consistent (or lumped, as PARAM,COUPMASS says) gravity load of a GRAV card.
+pub fn solve_gravity(
+    model: &Model,
+    spc_set: Option<u32>,
+    g: Vector3<f64>,
+) -> Result<StaticSolution, StaticError> {
+    let assembled = assemble(
+        model,
+        &AssemblyOptions {
+            spc_set,
+            mass: None,
+        },
+    )?;
+    let (k, m, dofs) = (&assembled.k, &assembled.m, assembled.dofs);
+    let pencil = stiffness_pencil(k, m)?;
+    let factor = factor_stiffness(&pencil, k, m, &dofs)?;
+    let rigid = rigid_body_vectors(model, &dofs);
+    let field = Mat::from_fn(dofs.len(), 1, |r, _| {
+        (0..3).map(|d| rigid[r][d] * g[d]).sum::<f64>()
+    });
+    let mut columns = Mat::<f64>::zeros(dofs.len(), 1);
+    sparse_dense_matmul(
+        columns.as_mut(),
+        Accum::Replace,
+        m.as_ref(),
+        field.as_ref(),
+        1.0,
+        Par::Seq,
+    );
+    factor.solve_in_place(columns.as_mut(), Par::Seq);
+    Ok(StaticSolution { dofs, columns })
 }
 
 /// The modes must have been computed on the same reduced unknowns and stiffness: same DOF count
