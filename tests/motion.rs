@@ -212,7 +212,7 @@ fn scripts_drive_the_boom_and_read_forces() {
         r.to_csv({csv:?});
         let p = r.path("tip");
         let bad = "";
-        try {{ run_motion(m, #{{ drives: [(), ()], duration: 1.0, dt: 0.1, model: "flexible" }}); }} catch (e) {{ bad = `${{e}}`; }}
+        try {{ run_motion(m, #{{ drives: [(), ()], duration: 1.0, dt: 0.1, damping: 0.05 }}); }} catch (e) {{ bad = `${{e}}`; }}
         [r.strokes(2)[120] - r.strokes(2)[0], r.max_force(1), p.len(), r.angles("boom1")[0], bad]
         "#
     );
@@ -223,7 +223,7 @@ fn scripts_drive_the_boom_and_read_forces() {
     assert!(out[3].as_float().unwrap().abs() < 1e-12);
     assert!(out[4]
         .to_string()
-        .contains("flexible model is not available"));
+        .contains("`damping` belongs to the flexible model"));
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with("t,boom1.angle_deg,boom1.stroke,boom1.force,boom2.angle_deg"));
     assert!(text.lines().next().unwrap().ends_with("tip.x,tip.y,tip.z"));

@@ -172,4 +172,22 @@ fn motion_conditions_reach_the_table_3_postures() {
     ] {
         assert!(md.contains(row), "{row} in\n{md}");
     }
+    // Per manoeuvre: the flexible peak cylinder-1 force above the rigid one, the residual
+    // vibration decaying, at the modal solver's frequency of the final posture within 2 %.
+    let number = |s: &str| s.trim().parse::<f64>().unwrap();
+    let rows: Vec<&str> = md.lines().skip(2).filter(|l| l.starts_with('|')).collect();
+    assert_eq!(rows.len(), 4, "{md}");
+    for row in rows {
+        let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+        let pair = |i: usize| -> (f64, f64) {
+            let (a, b) = cells[i].split_once('/').unwrap();
+            (number(a), number(b))
+        };
+        let (rigid, flexible) = pair(3);
+        let (early, late) = pair(5);
+        let (residual, modal) = pair(6);
+        assert!(flexible > rigid, "{row}");
+        assert!(late < 0.6 * early, "{row}");
+        assert!((residual / modal - 1.0).abs() < 0.02, "{row}");
+    }
 }

@@ -1,34 +1,29 @@
-//! The flexible boom under cylinder drives (docs/theory.md, "Flexible multibody"): each boom a
-//! floating-frame body carrying its own component modes, revolute joints, every cylinder an
-//! oil spring in series with its prescribed stroke, integrated by the generalised-α method
-//! with local error control.
+//! The flexible boom under cylinder drives (docs/theory.md, "Flexible model"): each boom a
+//! floating-frame body carrying its own component modes ([`component_modes`]: clamped at its
+//! proximal hinge grid), revolute joints, every cylinder an oil spring in series with its
+//! prescribed stroke, integrated by the generalised-α method with local error control.
 //!
-//! Coordinates z = [θ₁ … θ_J, q₁ … q_J]: θ_j the turn of joint j's child frame relative to its
-//! parent's frame from the current posture, q_b the Ritz coordinates of body b
-//! ([`component_modes`]), clamped at its proximal hinge grid. The motion is planar about the
-//! raise axis n. Body b's frame has origin r_b and turn φ_b = φ_parent + θ_b; a grid at y₀ from
-//! the origin sits at p = r_b + R(φ_b)(y₀ + Φq_b), and the child's origin is the parent's hinge
-//! grid, so the chain carries the parents' deflections:
+//! Coordinates z = [θ₁ … θ_J, q₁ … q_J]: θ_j the joint's own turn from the current posture,
+//! q_b the Ritz coordinates of body b. The motion is planar about the raise axis n. Body b's
+//! frame has origin r_b and turn φ_b; the child's origin is the parent's hinge grid and its
+//! frame turns with that grid (φ_b = φ_p + ψ_h q_p + θ_b), so the chain carries the parents'
+//! deflections:
 //!
 //!   r_b = r_p + R_p y_h,  a_b = a_p + R_p(φ̈_p n×y_h + φ̇_p² n×(n×y_h) + 2φ̇_p n×ẏ_h + ÿ_h),
 //!   y_h = y₀ + Φ_h q_p.
 //!
-//! Inertia by virtual work with the body's mesh mass matrix (Gram matrix G of the component
-//! modes): the body-frame acceleration of the DOF vector is
+//! Inertia by virtual work with the body's mesh mass matrix through its Gram matrix (F1): the
+//! body-frame acceleration ü = T Rᵀa_b + φ̈(e_θ + ZΨq) + φ̇²(e_c + Z²Ψq) + 2φ̇ ZΨq̇ + Ψq̈ worked
+//! through δu = T Rᵀδr + δφ(e_θ + ZΨq) + Ψδq; gravity as the gradient of its potential; elastic
+//! forces ω²q. Cylinder j pushes its pins apart with F_j = k_j(L_p)(L_p − L), L its length
+//! linear in the deflections and L_p(t) = L₀ + d_j(t) the prescribed length (F2). Damping by
+//! the modes of the linearised mechanism on the motion relative to the rigid one (F3).
 //!
-//!   ü = T Rᵀ(a_b − g) + φ̈(e_θ + ZΨq) + φ̇²(e_c + Z²Ψq) + 2φ̇ ZΨq̇ + Ψq̈,
-//!
-//! and its work through δu = T Rᵀδr + δφ(e_θ + ZΨq) + Ψδq gives the generalised inertia and
-//! gravity forces (eq. F1 of docs/theory.md). Elastic and modal damping forces ω²q + 2ζωq̇.
-//! Cylinder j pushes its pins apart with F_j = k_j(L_p)(L_p − L), L the pin-to-pin length,
-//! L_p(t) = L₀ + d_j(t) the prescribed (drive) length and k_j the oil columns in series with the
-//! rod at L_p (F2), so a held cylinder is a linear spring and the full mesh's CBUSH is reproduced.
-//!
-//! Equations M(z)z̈ + f(z, ż, t) = 0, integrated by generalised α (Chung & Hulbert 1993, in the
-//! form of Arnold & Brüls 2007, which enforces equilibrium at t_{n+1}; ρ∞ = 1 is the trapezoidal
-//! rule, energy-conserving) with Newton iterations on z̈_{n+1} (Jacobians of f by differences,
-//! reused while Newton converges fast) and the local error estimate
-//! e = h²(β − 1/6)(a_{n+1} − a_n) (Zienkiewicz & Xie 1991) held below the tolerance in metres.
+//! M(z)z̈ + f(z, ż, t) = 0 is integrated by generalised α (Chung & Hulbert 1993, in the form of
+//! Arnold & Brüls 2007, which enforces equilibrium at t_{n+1}; ρ∞ = 1 is the trapezoidal rule,
+//! energy-conserving) with Newton iterations on z̈_{n+1} (Jacobians of f by differences, reused
+//! while Newton converges fast) and the local error estimate e = h²(β − 1/6)(a_{n+1} − a_n)
+//! (Zienkiewicz & Xie 1991) held below the tolerance in metres.
 
 use super::drive::Drive;
 use super::rigid::{rigid_motion, Motion, MotionError, MotionOptions};
@@ -566,7 +561,7 @@ impl System {
     }
 
     /// The linearised mechanism about `z`: its natural frequencies (Hz, ascending) and the
-    /// damping matrix C = M Φ diag(2ζω) Φᵀ M that gives each of its modes the ratio ζ (F4).
+    /// damping matrix C = M Φ diag(2ζω) Φᵀ M that gives each of its modes the ratio ζ (F3).
     fn linear_modes(
         &self,
         z: &DVector<f64>,

@@ -331,7 +331,8 @@ impl Motion {
     }
 
     /// The CSV text: `t`, then per joint `<joint>.angle_deg,<joint>.stroke,<joint>.force`, then
-    /// per output `<p>.x,<p>.y,<p>.z` (basic), one row per time.
+    /// per output `<p>.x,<p>.y,<p>.z` (basic), and for the flexible model per output
+    /// `<p>.dx,<p>.dy,<p>.dz` (deflection from the rigid path) and `energy`; one row per time.
     pub fn csv_text(&self) -> String {
         use std::fmt::Write as _;
         let mut out = String::from("t");
@@ -340,6 +341,12 @@ impl Motion {
         }
         for p in &self.names {
             let _ = write!(out, ",{p}.x,{p}.y,{p}.z");
+        }
+        if self.flexible.is_some() {
+            for p in &self.names {
+                let _ = write!(out, ",{p}.dx,{p}.dy,{p}.dz");
+            }
+            out.push_str(",energy");
         }
         out.push('\n');
         for (k, t) in self.times.iter().enumerate() {
@@ -355,6 +362,12 @@ impl Motion {
             }
             for p in &self.positions {
                 let _ = write!(out, ",{:e},{:e},{:e}", p[0][k], p[1][k], p[2][k]);
+            }
+            if let Some(f) = &self.flexible {
+                for d in &f.deflections {
+                    let _ = write!(out, ",{:e},{:e},{:e}", d[0][k], d[1][k], d[2][k]);
+                }
+                let _ = write!(out, ",{:e}", f.energy[k]);
             }
             out.push('\n');
         }

@@ -1,12 +1,16 @@
 //! Boom motion in scripts: cylinder drives (`step`, `drive_table`, `+`) and `run_motion`
-//! (the rigid model) returning a `Motion` (joint angles, strokes, cylinder forces, point paths).
+//! (the rigid or the flexible model) returning a `Motion` (joint angles, strokes, cylinder
+//! forces, point paths; the flexible model adds deflections and energy).
 
 use super::error::{bad_argument, failed};
 use super::model::ModelHandle;
 use super::options::{to_number, Options};
 use super::response::output_in;
 use super::Registry;
-use crate::multibody::{rigid_motion, Drive, Motion, MotionOptions, Step};
+use crate::multibody::{
+    flexible_motion, rigid_motion, Drive, FlexibleOptions, FlexibleStart, Motion, MotionOptions,
+    Step,
+};
 use nalgebra::Vector3;
 use rhai::plugin::*;
 use rhai::{Array, Dynamic, Map, FLOAT};
@@ -21,7 +25,7 @@ pub(super) fn register(registry: &mut Registry) {
     registry.register_type::<MotionHandle>("Motion");
     registry.add_topic(
         "motion",
-        "boom motion under cylinder drives: STEP drives, the rigid model, cylinder forces",
+        "boom motion under cylinder drives: STEP drives, rigid and flexible models, cylinder forces",
         exported_module!(api),
     );
 }
@@ -71,6 +75,18 @@ fn joint_index(function: &str, m: &Motion, joint: &Dynamic) -> Result<usize, Box
         return Ok(k);
     }
     Err(bad_argument(function, "joint", &expected, joint))
+}
+
+fn flexible_part<'a>(
+    function: &str,
+    m: &'a Motion,
+) -> Result<&'a crate::multibody::FlexibleHistory, Box<EvalAltResult>> {
+    m.flexible.as_ref().ok_or_else(|| {
+        failed(
+            function,
+            "the motion is the rigid model's: run_motion with model: \"flexible\"",
+        )
+    })
 }
 
 fn floats(values: impl IntoIterator<Item = f64>) -> Array {
@@ -135,36 +151,63 @@ mod api {
     }
 
     /// Moves the boom from its current posture by driving its cylinders and returns the
-    /// `Motion`: joint angles, strokes and cylinder forces (inverse dynamics with the booms'
-    /// mass and inertia from their mesh, gravity −Z) and the paths of `outputs`.
+    /// `Motion`: joint angles, strokes and cylinder forces and the paths of `outputs`.
+    ///
+    /// `model: "rigid"` (the default): the booms as rigid bodies with the mass and inertia of
+    /// their mesh on the prescribed strokes, cylinder forces by inverse dynamics.
+    /// `model: "flexible"`: each boom a floating-frame body carrying its own component modes
+    /// (computed from its mesh), each cylinder an oil spring in series with its stroke; the
+    /// motion also gives the deflection from the rigid path and the energy.
     ///
     /// Options: `drives` (one per joint: a drive of the cylinder's stroke change, or `()` to
     /// hold the joint; required), `duration` and `dt` (s, required), `outputs` (node ids or
-    /// named points, default none), `model` ("rigid", the default; "flexible" is not available
-    /// yet), `gravity` (m/s², default 9.80665).
+    /// named points, default none), `model`, `gravity` (m/s², default 9.80665, along −Z).
+    /// Flexible model only: `modes` (fixed-interface modes per boom, default 8), `damping`
+    /// (ratio of every mode of the mechanism, default 0.02), `rho_infinity` (integrator's
+    /// spectral radius at infinite frequency, default 0.8; 1 keeps the energy), `tolerance`
+    /// (local error per step, m, default 1e-6), `start` ("static": hanging in equilibrium, the
+    /// default; "rest": undeformed, gravity released at t = 0).
     ///
     /// ```rhai
     /// let r = run_motion(m, #{ drives: [step(0.0, 0.0, 10.0, 0.28), (), (), ()], duration: 15.0, dt: 0.01, outputs: ["tip"] });
     /// print(r.max_force(1));
+    /// let f = run_motion(m, #{ drives: [step(0.0, 0.0, 1.0, 0.01), (), (), ()], duration: 5.0, dt: 0.01, outputs: ["tip"], model: "flexible", damping: 0.02 });
+    /// print(f.deflection("tip")[100]);
     /// ```
     #[rhai_fn(return_raw)]
     pub fn run_motion(m: ModelHandle, opts: Map) -> Result<MotionHandle, Box<EvalAltResult>> {
         const F: &str = "run_motion";
+        const FLEXIBLE_KEYS: [&str; 5] = ["modes", "damping", "rho_infinity", "tolerance", "start"];
         let o = Options::new(
             F,
             &opts,
-            &["drives", "duration", "dt", "outputs", "model", "gravity"],
+            &[
+                "drives",
+                "duration",
+                "dt",
+                "outputs",
+                "model",
+                "gravity",
+                "modes",
+                "damping",
+                "rho_infinity",
+                "tolerance",
+                "start",
+            ],
         )?;
-        match opts.get("model").map(|v| v.to_string()) {
-            None => {}
-            Some(kind) if kind == "rigid" => {}
-            Some(kind) if kind == "flexible" => {
+        let flexible = match opts.get("model").map(|v| v.to_string()) {
+            None => false,
+            Some(kind) if kind == "rigid" => false,
+            Some(kind) if kind == "flexible" => true,
+            Some(kind) => return Err(bad_argument(F, "model", "\"rigid\" or \"flexible\"", kind)),
+        };
+        if !flexible {
+            if let Some(key) = FLEXIBLE_KEYS.iter().find(|k| opts.contains_key(**k)) {
                 return Err(failed(
                     F,
-                    "the flexible model is not available yet; use model: \"rigid\"",
-                ))
+                    format!("`{key}` belongs to the flexible model: add model: \"flexible\""),
+                ));
             }
-            Some(kind) => return Err(bad_argument(F, "model", "\"rigid\" or \"flexible\"", kind)),
         }
         let (outputs, names) = if opts.contains_key("outputs") {
             o.outputs(&m)?
@@ -185,8 +228,75 @@ mod api {
             outputs,
             gravity: Vector3::new(0.0, 0.0, -o.number("gravity")?.unwrap_or(GRAVITY)),
         };
-        let motion = rigid_motion(&loaded.model, kin, &options).map_err(|e| failed(F, e))?;
+        let motion = if flexible {
+            let defaults = FlexibleOptions::default();
+            let start = match opts.get("start").map(|v| v.to_string()) {
+                None => defaults.start,
+                Some(s) if s == "static" => FlexibleStart::Static,
+                Some(s) if s == "rest" => FlexibleStart::Rest,
+                Some(s) => return Err(bad_argument(F, "start", "\"static\" or \"rest\"", s)),
+            };
+            let flex = FlexibleOptions {
+                modes: o.count("modes")?.unwrap_or(defaults.modes),
+                damping: o.number("damping")?.unwrap_or(defaults.damping),
+                rho_infinity: o.number("rho_infinity")?.unwrap_or(defaults.rho_infinity),
+                tolerance: o.number("tolerance")?.unwrap_or(defaults.tolerance),
+                start,
+            };
+            flexible_motion(&loaded.model, kin, &options, &flex)
+        } else {
+            rigid_motion(&loaded.model, kin, &options)
+        }
+        .map_err(|e| failed(F, e))?;
         Ok(MotionHandle(Arc::new(motion.with_names(names))))
+    }
+
+    /// The deflection of an output point from its rigid path, flexible minus rigid:
+    /// `[[dx, dy, dz], …]` (basic, one per sample); flexible model only.
+    ///
+    /// ```rhai
+    /// let d = f.deflection("tip");
+    /// print(d[d.len() - 1]);
+    /// ```
+    #[rhai_fn(pure, return_raw)]
+    pub fn deflection(r: &mut MotionHandle, point: Dynamic) -> Result<Array, Box<EvalAltResult>> {
+        const F: &str = "deflection";
+        let id = output_in(F, &r.0.names, &r.0.points, &point)?;
+        let i = r.0.points.iter().position(|&p| p == id).unwrap_or_default();
+        let flex = flexible_part(F, &r.0)?;
+        let d = &flex.deflections[i];
+        Ok((0..r.0.times.len())
+            .map(|k| Dynamic::from_array(floats([d[0][k], d[1][k], d[2][k]])))
+            .collect())
+    }
+
+    /// Total energy (kinetic, elastic, oil and gravity; J) at each sample; flexible model only.
+    /// Constant in a free vibration without damping and with `rho_infinity: 1.0`.
+    ///
+    /// ```rhai
+    /// let e = f.energy();
+    /// ```
+    #[rhai_fn(pure, return_raw)]
+    pub fn energy(r: &mut MotionHandle) -> Result<Array, Box<EvalAltResult>> {
+        Ok(floats(
+            flexible_part("energy", &r.0)?.energy.iter().copied(),
+        ))
+    }
+
+    /// Natural frequencies (Hz, ascending) of the flexible mechanism linearised about its
+    /// static equilibrium at the start; flexible model only.
+    ///
+    /// ```rhai
+    /// print(f.frequencies()[0]);
+    /// ```
+    #[rhai_fn(pure, return_raw)]
+    pub fn frequencies(r: &mut MotionHandle) -> Result<Array, Box<EvalAltResult>> {
+        Ok(floats(
+            flexible_part("frequencies", &r.0)?
+                .frequencies
+                .iter()
+                .copied(),
+        ))
     }
 
     /// The sample times (s).
@@ -261,7 +371,8 @@ mod api {
     }
 
     /// Writes the motion as CSV: `t`, per joint `<joint>.angle_deg,<joint>.stroke,<joint>.force`,
-    /// per output `<p>.x,<p>.y,<p>.z`; the file is replaced atomically.
+    /// per output `<p>.x,<p>.y,<p>.z` (and for the flexible model `<p>.dx,<p>.dy,<p>.dz`, the
+    /// deflection from the rigid path, then `energy`); the file is replaced atomically.
     ///
     /// ```rhai
     /// r.to_csv("out/motion.csv");
@@ -280,7 +391,12 @@ mod api {
     #[rhai_fn(name = "to_string", pure)]
     pub fn to_string(r: &mut MotionHandle) -> String {
         format!(
-            "Motion: {} joints, {} outputs, {} samples over {} s",
+            "Motion ({}): {} joints, {} outputs, {} samples over {} s",
+            if r.0.flexible.is_some() {
+                "flexible"
+            } else {
+                "rigid"
+            },
             r.0.joints.len(),
             r.0.names.len(),
             r.0.times.len(),
