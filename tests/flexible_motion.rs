@@ -323,3 +323,54 @@ fn the_lift_leaves_residual_vibration_that_decays_and_raises_the_cylinder_force(
         "the flexible boom's peak cylinder force is higher"
     );
 }
+
+#[test]
+fn rigid_booms_on_oil_springs_sag_by_the_compression_of_the_cylinders() {
+    // Reference: each cylinder shortened by its rigid holding force over its oil stiffness,
+    // F/k, turns its joint by −(F/k)/L′ and everything outboard with it about the hinge.
+    let (model, kin) = posed("wall");
+    let opts = options(&kin, vec![None; 4], 0.01, 0.01, G);
+    let oil = flexible_motion(
+        &model,
+        &kin,
+        &opts,
+        &FlexibleOptions {
+            rigid_booms: true,
+            ..Default::default()
+        },
+    )
+    .expect("oil model");
+    let rigid = rigid_motion(&model, &kin, &opts).expect("rigid");
+    let at = |g: u32| model.nodes.get(g).unwrap().position;
+    let raise = Vector3::new(0.0, -1.0, 0.0); // rig4's pins lie along +Y
+    let mut expected = Vector3::zeros();
+    for j in 0..4 {
+        let theta = kin.state().relative[j];
+        let linkage = kin.linkage(j).unwrap();
+        let dl = linkage.dl_dangle(theta).unwrap();
+        let k = kin
+            .cylinder(j)
+            .unwrap()
+            .1
+            .stiffness(linkage.stroke(theta).unwrap())
+            .unwrap()
+            .total;
+        let turn = -rigid.forces[j][0] / k / dl;
+        expected += turn * raise.cross(&(at(tip(&kin)) - at(kin.spec.joints[j].hinge[1])));
+    }
+    let got = deflection(&oil, 0);
+    println!("oil model sag {got:?}, from F/k {expected:?}");
+    assert!(
+        (got - expected).norm() <= 5e-3 * expected.norm(),
+        "{got:?} against {expected:?}"
+    );
+    // Stiffer than the flexible booms: its first frequency lies above.
+    let flex = flexible_motion(&model, &kin, &opts, &FlexibleOptions::default()).unwrap();
+    let first = |m: &Motion| m.flexible.as_ref().unwrap().frequencies[0];
+    assert!(
+        first(&oil) > 2.0 * first(&flex),
+        "{} against {}",
+        first(&oil),
+        first(&flex)
+    );
+}

@@ -223,7 +223,7 @@ fn scripts_drive_the_boom_and_read_forces() {
     assert!(out[3].as_float().unwrap().abs() < 1e-12);
     assert!(out[4]
         .to_string()
-        .contains("`damping` belongs to the flexible model"));
+        .contains("`damping` belongs to the flexible and oil models"));
     let text = std::fs::read_to_string(&csv).unwrap();
     assert!(text.starts_with("t,boom1.angle_deg,boom1.stroke,boom1.force,boom2.angle_deg"));
     assert!(text.lines().next().unwrap().ends_with("tip.x,tip.y,tip.z"));

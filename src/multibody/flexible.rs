@@ -57,6 +57,8 @@ pub struct FlexibleOptions {
     /// Local error per step (m).
     pub tolerance: f64,
     pub start: FlexibleStart,
+    /// Rigid booms on the oil springs: no component modes (the cylinders' compliance alone).
+    pub rigid_booms: bool,
 }
 
 impl Default for FlexibleOptions {
@@ -67,6 +69,7 @@ impl Default for FlexibleOptions {
             rho_infinity: 0.8,
             tolerance: 1e-6,
             start: FlexibleStart::Static,
+            rigid_booms: false,
         }
     }
 }
@@ -300,6 +303,7 @@ impl System {
                     axis: n,
                     interface: interface[j].iter().copied().collect(),
                     modes: flex.modes,
+                    rigid: flex.rigid_booms,
                 },
             )
             .map_err(|e| flexible_error(format!("body `{}`: {e}", kin.spec.bodies[child].name)))?;

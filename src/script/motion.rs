@@ -157,12 +157,13 @@ mod api {
     /// their mesh on the prescribed strokes, cylinder forces by inverse dynamics.
     /// `model: "flexible"`: each boom a floating-frame body carrying its own component modes
     /// (computed from its mesh), each cylinder an oil spring in series with its stroke; the
-    /// motion also gives the deflection from the rigid path and the energy.
+    /// motion also gives the deflection from the rigid path and the energy. `model: "oil"`:
+    /// the same with rigid booms, the cylinders' oil the only compliance.
     ///
     /// Options: `drives` (one per joint: a drive of the cylinder's stroke change, or `()` to
     /// hold the joint; required), `duration` and `dt` (s, required), `outputs` (node ids or
     /// named points, default none), `model`, `gravity` (m/s², default 9.80665, along −Z).
-    /// Flexible model only: `modes` (fixed-interface modes per boom, default 8), `damping`
+    /// Flexible and oil models: `modes` (fixed-interface modes per boom, default 8), `damping`
     /// (ratio of every mode of the mechanism, default 0.02), `rho_infinity` (integrator's
     /// spectral radius at infinite frequency, default 0.8; 1 keeps the energy), `tolerance`
     /// (local error per step, m, default 1e-6), `start` ("static": hanging in equilibrium, the
@@ -195,17 +196,25 @@ mod api {
                 "start",
             ],
         )?;
-        let flexible = match opts.get("model").map(|v| v.to_string()) {
-            None => false,
-            Some(kind) if kind == "rigid" => false,
-            Some(kind) if kind == "flexible" => true,
-            Some(kind) => return Err(bad_argument(F, "model", "\"rigid\" or \"flexible\"", kind)),
-        };
+        let kind = opts
+            .get("model")
+            .map_or_else(|| "rigid".to_string(), |v| v.to_string());
+        if !["rigid", "flexible", "oil"].contains(&kind.as_str()) {
+            return Err(bad_argument(
+                F,
+                "model",
+                "\"rigid\", \"flexible\" or \"oil\"",
+                kind,
+            ));
+        }
+        let flexible = kind != "rigid";
         if !flexible {
             if let Some(key) = FLEXIBLE_KEYS.iter().find(|k| opts.contains_key(**k)) {
                 return Err(failed(
                     F,
-                    format!("`{key}` belongs to the flexible model: add model: \"flexible\""),
+                    format!(
+                        "`{key}` belongs to the flexible and oil models: add model: \"flexible\""
+                    ),
                 ));
             }
         }
@@ -242,6 +251,7 @@ mod api {
                 rho_infinity: o.number("rho_infinity")?.unwrap_or(defaults.rho_infinity),
                 tolerance: o.number("tolerance")?.unwrap_or(defaults.tolerance),
                 start,
+                rigid_booms: kind == "oil",
             };
             flexible_motion(&loaded.model, kin, &options, &flex)
         } else {

@@ -58,6 +58,8 @@ pub struct ComponentRequest {
     pub interface: Vec<u32>,
     /// Fixed-interface normal modes kept.
     pub modes: usize,
+    /// No Ritz vectors at all: the body stays rigid (its mass and inertia only).
+    pub rigid: bool,
 }
 
 /// The reduced body: its Ritz basis and the inertia invariants of its floating frame.
@@ -244,6 +246,74 @@ pub fn component_modes(
     body.spcs.clear();
     body.case_control.clear();
     let free = assemble(&body, &AssemblyOptions::default())?;
+    let (vectors, eigenvalues, normal_mode_hz, dofs) = if request.rigid {
+        (
+            Mat::zeros(free.dofs.len(), 0),
+            Vec::new(),
+            Vec::new(),
+            free.dofs.clone(),
+        )
+    } else {
+        ritz_basis(&mut body, request, &origin)?
+    };
+    let axis = request.axis.normalize();
+    let zero = Vector3::zeros();
+    let n = dofs.len();
+    // S in the free body's unknowns: Ψ is zero on the clamped grid and whatever hangs on it.
+    let fdofs = &free.dofs;
+    let clamped_index: std::collections::HashMap<(u32, u8), usize> =
+        (0..n).map(|r| (dofs.describe(r), r)).collect();
+    let fdirs = unknown_directions(&body, fdofs);
+    let positions = grid_offsets(&body, fdofs, &origin);
+    let psi: Vec<Vec<f64>> = (0..vectors.ncols())
+        .map(|j| {
+            (0..fdofs.len())
+                .map(|r| {
+                    clamped_index
+                        .get(&fdofs.describe(r))
+                        .map_or(0.0, |&i| vectors[(i, j)])
+                })
+                .collect()
+        })
+        .collect();
+    let turned: Vec<Vec<f64>> = psi.iter().map(|x| turn(&fdirs, fdofs, &axis, x)).collect();
+    let twice: Vec<Vec<f64>> = turned
+        .iter()
+        .map(|x| turn(&fdirs, fdofs, &axis, x))
+        .collect();
+    let mut s_cols: Vec<Vec<f64>> = (0..3)
+        .map(|d| field(&fdirs, fdofs, |_| (Vector3::ith(d, 1.0), zero)))
+        .collect();
+    s_cols.push(rotation_field(&body, fdofs, &fdirs, &origin, &axis));
+    s_cols.push(field(&fdirs, fdofs, |p| {
+        (axis.cross(&axis.cross(&positions[p])), zero)
+    }));
+    s_cols.extend(psi);
+    s_cols.extend(turned);
+    s_cols.extend(twice);
+    let s = to_faer(&s_cols, fdofs.len());
+    let gram = gram_of(&s, &sparse_times(&free.m, &s));
+    Ok(ComponentModes {
+        origin,
+        eigenvalues,
+        gram,
+        normal_mode_hz,
+        dofs,
+        vectors,
+    })
+}
+
+/// Ritz vectors (in the clamped body's unknowns), their ω², the normal modes' frequencies (Hz)
+/// and the clamped DOF map.
+type RitzBasis = (Mat<f64>, Vec<f64>, Vec<f64>, DofMap);
+
+/// The Ritz basis of the body clamped at `request.clamp`.
+fn ritz_basis(
+    body: &mut Model,
+    request: &ComponentRequest,
+    origin: &Vector3<f64>,
+) -> Result<RitzBasis, ComponentError> {
+    let clamp = request.clamp;
     const CLAMP_SET: u32 = 1;
     body.spcs = vec![SpcCard::Spc1 {
         sid: CLAMP_SET,
@@ -252,7 +322,7 @@ pub fn component_modes(
     }];
     body.case_control.clear();
     let assembled = assemble(
-        &body,
+        body,
         &AssemblyOptions {
             spc_set: Some(CLAMP_SET),
             mass: None,
@@ -287,8 +357,8 @@ pub fn component_modes(
 
     let axis = request.axis.normalize();
     let zero = Vector3::zeros();
-    let dirs = unknown_directions(&body, &dofs);
-    let rotation = rotation_field(&body, &dofs, &dirs, &origin, &axis);
+    let dirs = unknown_directions(body, &dofs);
+    let rotation = rotation_field(body, &dofs, &dirs, origin, &axis);
 
     // Static shapes: inertia loads of in-plane frame accelerations, then unit pin forces.
     let in_plane: Vec<Vector3<f64>> = {
@@ -356,48 +426,7 @@ pub fn component_modes(
     let basis = to_faer(&basis_cols, n);
     let (vectors, eigenvalues) = rayleigh_ritz(k, m, &basis);
 
-    // S in the free body's unknowns: Ψ is zero on the clamped grid and whatever hangs on it.
-    let fdofs = &free.dofs;
-    let clamped_index: std::collections::HashMap<(u32, u8), usize> =
-        (0..n).map(|r| (dofs.describe(r), r)).collect();
-    let fdirs = unknown_directions(&body, fdofs);
-    let positions = grid_offsets(&body, fdofs, &origin);
-    let psi: Vec<Vec<f64>> = (0..vectors.ncols())
-        .map(|j| {
-            (0..fdofs.len())
-                .map(|r| {
-                    clamped_index
-                        .get(&fdofs.describe(r))
-                        .map_or(0.0, |&i| vectors[(i, j)])
-                })
-                .collect()
-        })
-        .collect();
-    let turned: Vec<Vec<f64>> = psi.iter().map(|x| turn(&fdirs, fdofs, &axis, x)).collect();
-    let twice: Vec<Vec<f64>> = turned
-        .iter()
-        .map(|x| turn(&fdirs, fdofs, &axis, x))
-        .collect();
-    let mut s_cols: Vec<Vec<f64>> = (0..3)
-        .map(|d| field(&fdirs, fdofs, |_| (Vector3::ith(d, 1.0), zero)))
-        .collect();
-    s_cols.push(rotation_field(&body, fdofs, &fdirs, &origin, &axis));
-    s_cols.push(field(&fdirs, fdofs, |p| {
-        (axis.cross(&axis.cross(&positions[p])), zero)
-    }));
-    s_cols.extend(psi);
-    s_cols.extend(turned);
-    s_cols.extend(twice);
-    let s = to_faer(&s_cols, fdofs.len());
-    let gram = gram_of(&s, &sparse_times(&free.m, &s));
-    Ok(ComponentModes {
-        origin,
-        eigenvalues,
-        gram,
-        normal_mode_hz,
-        dofs,
-        vectors,
-    })
+    Ok((vectors, eigenvalues, normal_mode_hz, dofs))
 }
 
 /// M-orthonormal, K-diagonal Ritz vectors of span(`basis`), ascending; directions whose
