@@ -159,6 +159,30 @@ fn released_from_rest_the_boom_settles_to_its_static_equilibrium() {
     assert!(kinetic[last] < 1e-8 * kinetic.iter().fold(0.0, |a: f64, &b| a.max(b)));
 }
 
+/// The modal solver's first mode with the tip moving in the boom plane (normal to the pins).
+fn first_in_plane(model: &Model, kin: &Kinematics) -> f64 {
+    let (parent, _) = kin.joint_bodies(0).unwrap();
+    let s = kin.state();
+    let pin = kin.transforms(s.slew, &s.relative)[parent].rotation * kin.joint_axis(0).unwrap().1;
+    let modes = normal_modes(
+        model,
+        &ModesRequest {
+            count: Some(6),
+            ..Default::default()
+        },
+        &|_| {},
+    )
+    .expect("modes");
+    (0..modes.frequencies_hz.len())
+        .find(|&i| {
+            let u = modes.shape_at(i, tip(kin)).unwrap();
+            let u = Vector3::new(u[0], u[1], u[2]);
+            (u - pin * pin.dot(&u)).norm() > pin.dot(&u).abs()
+        })
+        .map(|i| modes.frequencies_hz[i])
+        .expect("an in-plane mode among the first six")
+}
+
 /// The undamped run after the lift (ρ∞ = 1: the trapezoidal rule), shared by two tests.
 fn free_vibration() -> &'static (Motion, f64) {
     static RUN: OnceLock<(Motion, f64)> = OnceLock::new();
@@ -181,22 +205,7 @@ fn free_vibration() -> &'static (Motion, f64) {
             joints: JointInput::Mixed(joints),
         };
         kin.set_posture(&mut model, &end).expect("final posture");
-        let modes = normal_modes(
-            &model,
-            &ModesRequest {
-                count: Some(6),
-                ..Default::default()
-            },
-            &|_| {},
-        )
-        .expect("modes");
-        let first = (0..modes.frequencies_hz.len())
-            .find(|&i| {
-                let s = modes.shape_at(i, tip(&kin)).unwrap();
-                s[0].hypot(s[2]) > s[1].abs()
-            })
-            .map(|i| modes.frequencies_hz[i])
-            .expect("an in-plane mode");
+        let first = first_in_plane(&model, &kin);
         (m, first)
     })
 }
@@ -372,5 +381,34 @@ fn rigid_booms_on_oil_springs_sag_by_the_compression_of_the_cylinders() {
         "{} against {}",
         first(&oil),
         first(&flex)
+    );
+}
+
+#[test]
+fn cpt56_with_its_flexible_chassis_matches_the_full_mesh() {
+    // The 56 m truck: five booms on their cylinders and the ground (turntable, chassis,
+    // outriggers) flexible on the deck's supports. Linear regime (1 % of gravity).
+    let deck = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/cpt56/cpt56.bdf");
+    let mut model = bdf::read(&deck).expect("deck").model;
+    let file = BoomToml::beside(&deck).expect("boom.toml");
+    let spec = BoomToml::read(&file).expect("reads");
+    let mut kin = Kinematics::new(&file, spec, &mut model).expect("checks");
+    let p = kin.named("horizontal").expect("posture");
+    kin.set_posture(&mut model, &p).expect("posture sets");
+    let g = 0.01 * G;
+    let opts = options(&kin, vec![None; kin.joint_count()], 0.02, 0.02, g);
+    let m = flexible_motion(&model, &kin, &opts, &FlexibleOptions::default()).expect("flexible");
+    let full = full_mesh_deflection(&model, &kin, g);
+    let flexible = deflection(&m, 0);
+    let error = (flexible - full).norm() / full.norm();
+    println!("cpt56: full mesh {full:?}, flexible {flexible:?}, {error:.2e}");
+    assert!(error <= 5e-3, "{flexible:?} against {full:?}");
+    // The first in-plane mode of the mechanism against the modal solver's.
+    let modal = first_in_plane(&model, &kin);
+    let linear = m.flexible.as_ref().unwrap().frequencies[0];
+    println!("cpt56 first in-plane: mechanism {linear} Hz, modal solver {modal} Hz");
+    assert!(
+        (linear / modal - 1.0).abs() <= 0.01,
+        "{linear} Hz against {modal} Hz"
     );
 }

@@ -27,10 +27,11 @@
 
 use super::drive::Drive;
 use super::rigid::{rigid_motion, Motion, MotionError, MotionOptions};
+use crate::fe::dofs::AssemblyError;
 use crate::kinematics::{Cylinder, Kinematics, Linkage};
-use crate::model::{IdMap, Model};
+use crate::model::{IdMap, Model, SpcCard};
 use crate::solve::component_modes::{
-    component_modes, gram_index, ComponentModes, ComponentRequest,
+    component_modes, gram_index, Clamp, ComponentError, ComponentModes, ComponentRequest,
 };
 use nalgebra::{DMatrix, DVector, Matrix3xX, Rotation3, Unit, Vector3};
 use std::collections::{BTreeSet, HashSet};
@@ -105,6 +106,8 @@ struct DriveState {
     stiffness: Vec<f64>,
     rates: DVector<f64>,
     damping: DMatrix<f64>,
+    /// Gravity in force (the static solution ramps it up).
+    gravity: Vector3<f64>,
 }
 
 /// The assembled flexible mechanism.
@@ -112,8 +115,10 @@ struct System {
     n: Vector3<f64>,
     g: Vector3<f64>,
     bodies: Vec<Body>,
-    /// The origin of body 0 (fixed: the first hinge on the ground).
+    /// The origin of body 0 (the first hinge on the ground).
     root: Vector3<f64>,
+    /// The flexible ground's index in `bodies` (its frame fixed), if the ground has freedoms.
+    ground: Option<usize>,
     /// Joint j > 0: the child's origin as a grid of body j − 1, and that grid's in-plane
     /// rotation per Ritz coordinate (the child's frame turns with it: θ_j is the joint's own
     /// turn).
@@ -151,15 +156,18 @@ fn flexible_error(problem: impl ToString) -> MotionError {
     MotionError::Flexible(problem.to_string())
 }
 
-/// The mesh of body `b` alone: its elements, masses and rigid elements; anything else that
-/// touches it must be a cylinder or a joint's rigid element (replaced by the multibody model).
+/// The mesh of the bodies `members` alone: their elements, masses and rigid elements; anything
+/// else that touches them must be a cylinder or a joint's rigid element (replaced by the
+/// multibody model). `supported`: with the deck's SPC cards on its grids and the case
+/// control's selection (the ground).
 fn body_mesh(
     model: &Model,
     kin: &Kinematics,
-    b: usize,
-    cylinders: &HashSet<u32>,
-    hinges: &HashSet<u32>,
+    members: &BTreeSet<usize>,
+    joint_parts: (&HashSet<u32>, &HashSet<u32>),
+    supported: bool,
 ) -> Result<Model, MotionError> {
+    let (cylinders, hinges) = joint_parts;
     let names = &kin.spec.bodies;
     let mut used = BTreeSet::new();
     let mut keep = |table: &IdMap<crate::model::Element>,
@@ -170,10 +178,11 @@ fn body_mesh(
         for e in table.iter() {
             let nodes = e.nodes();
             let owners: BTreeSet<Option<usize>> = nodes.iter().map(|&g| kin.body_of(g)).collect();
-            if !owners.contains(&Some(b)) {
+            let inside = |o: &Option<usize>| o.is_some_and(|b| members.contains(&b));
+            if !owners.iter().any(inside) {
                 continue;
             }
-            if owners.len() > 1 {
+            if !owners.iter().all(inside) {
                 let is_joint_part = cylinders.contains(&e.id)
                     || (joint_parts_allowed && nodes.iter().any(|g| hinges.contains(g)));
                 if is_joint_part {
@@ -210,6 +219,30 @@ fn body_mesh(
         if let Some(node) = model.nodes.get(id) {
             let _ = body.nodes.insert(node.clone());
         }
+    }
+    if supported {
+        body.case_control = model.case_control.clone();
+        body.spcs = model
+            .spcs
+            .iter()
+            .filter_map(|card| match card {
+                SpcCard::Spc { node, .. } => body.nodes.contains(*node).then(|| card.clone()),
+                SpcCard::Spc1 {
+                    sid,
+                    components,
+                    nodes,
+                } => Some(SpcCard::Spc1 {
+                    sid: *sid,
+                    components: *components,
+                    nodes: nodes
+                        .iter()
+                        .copied()
+                        .filter(|&g| body.nodes.contains(g))
+                        .collect(),
+                }),
+                SpcCard::Add { .. } => Some(card.clone()),
+            })
+            .collect();
     }
     Ok(body)
 }
@@ -251,12 +284,24 @@ impl System {
             cylinder_specs.push((eid, cylinder.clone()));
             hinge_nodes.extend(kin.spec.joints[j].hinge);
         }
+        // Bodies 0 … nj − 1 are the joints' children; body nj is the ground (every other body:
+        // turntable, chassis, outriggers), flexible on the deck's supports when it has
+        // freedoms, else fixed (rig4's base).
+        let ground: BTreeSet<usize> = (0..kin.body_count())
+            .filter(|b| chain.iter().all(|&(_, child)| child != *b))
+            .collect();
         let body_index = |g: u32| -> Option<usize> {
             let b = kin.body_of(g)?;
-            chain.iter().position(|&(_, child)| child == b)
+            Some(
+                chain
+                    .iter()
+                    .position(|&(_, child)| child == b)
+                    .unwrap_or(nj),
+            )
         };
-        // Interface grids per flexible body: cylinder pins and the next hinge.
-        let mut interface: Vec<BTreeSet<u32>> = vec![BTreeSet::new(); nj];
+        // Interface grids per body: cylinder pins and the next hinge.
+        let mut interface: Vec<BTreeSet<u32>> = vec![BTreeSet::new(); nj + 1];
+        interface[nj].insert(kin.spec.joints[0].hinge[0]);
         let mut cylinder_nodes = Vec::with_capacity(nj);
         for j in 0..nj {
             let eid = cylinder_specs[j].0;
@@ -291,30 +336,57 @@ impl System {
             })
             .collect::<Result<_, _>>()?;
 
-        let mut bodies = Vec::with_capacity(nj);
-        let mut offset = nj;
+        let mut components = Vec::with_capacity(nj + 1);
+        let request = |clamp: Clamp, j: usize| ComponentRequest {
+            clamp,
+            axis: n,
+            interface: interface[j].iter().copied().collect(),
+            modes: flex.modes,
+            rigid: flex.rigid_booms,
+        };
         for (j, &(_, child)) in chain.iter().enumerate() {
-            let clamp = kin.spec.joints[j].hinge[1];
-            let mesh = body_mesh(model, kin, child, &cylinder_ids, &hinge_nodes)?;
-            let modes = component_modes(
-                mesh,
-                &ComponentRequest {
-                    clamp,
-                    axis: n,
-                    interface: interface[j].iter().copied().collect(),
-                    modes: flex.modes,
-                    rigid: flex.rigid_booms,
-                },
-            )
-            .map_err(|e| flexible_error(format!("body `{}`: {e}", kin.spec.bodies[child].name)))?;
-            let count = modes.count();
-            bodies.push(Body {
-                modes,
-                offset,
-                n: count,
-            });
-            offset += count;
+            let clamp = Clamp::Grid(kin.spec.joints[j].hinge[1]);
+            let mesh = body_mesh(
+                model,
+                kin,
+                &BTreeSet::from([child]),
+                (&cylinder_ids, &hinge_nodes),
+                false,
+            )?;
+            components.push(component_modes(mesh, &request(clamp, j)).map_err(|e| {
+                flexible_error(format!("body `{}`: {e}", kin.spec.bodies[child].name))
+            })?);
         }
+        let supports = Clamp::Supports {
+            spc_set: None,
+            origin: kin.spec.joints[0].hinge[0],
+        };
+        let ground_modes = if flex.rigid_booms {
+            None
+        } else {
+            let mesh = body_mesh(model, kin, &ground, (&cylinder_ids, &hinge_nodes), true)?;
+            match component_modes(mesh, &request(supports, nj)) {
+                Ok(modes) => Some(modes),
+                Err(ComponentError::Assembly(AssemblyError::NoFreedoms)) => None,
+                Err(e) => return Err(flexible_error(format!("the ground: {e}"))),
+            }
+        };
+        let flexible_ground = ground_modes.is_some();
+        components.extend(ground_modes);
+        let mut offset = nj;
+        let bodies: Vec<Body> = components
+            .into_iter()
+            .map(|modes| {
+                let n = modes.count();
+                offset += n;
+                Body {
+                    modes,
+                    offset: offset - n,
+                    n,
+                }
+            })
+            .collect();
+        let body_index = |g: u32| body_index(g).filter(|&b| b < nj || flexible_ground);
         let position = |g: u32| model.nodes.get(g).map_or(Vector3::zeros(), |n| n.position);
         let track = |g: u32, body: Option<usize>| -> Result<Tracked, MotionError> {
             match body {
@@ -335,18 +407,18 @@ impl System {
         };
         let hinges = (0..nj)
             .map(|j| {
-                if j == 0 {
+                let parent = if j == 0 { nj } else { j - 1 };
+                if parent == nj && !flexible_ground {
                     return Ok(None);
                 }
                 let g = kin.spec.joints[j].hinge[0];
-                let turn = bodies[j - 1]
+                let turn = bodies[parent]
                     .modes
                     .rotation_at(g)
                     .map_err(|e| flexible_error(format!("grid {g}: {e}")))?
                     .transpose()
                     * n;
-                let tr = track(g, Some(j - 1))?;
-                Ok(Some((tr, turn)))
+                Ok(Some((track(g, Some(parent))?, turn)))
             })
             .collect::<Result<Vec<_>, MotionError>>()?;
         let mut cylinders = Vec::with_capacity(nj);
@@ -366,7 +438,7 @@ impl System {
         }
         let tracked: Vec<Tracked> = outputs
             .iter()
-            .map(|&(g, b)| track(g, b))
+            .map(|&(g, _)| track(g, body_index(g)))
             .collect::<Result<_, _>>()?;
         let root = bodies[0].modes.origin;
         // Scales: a joint turn moves the grids after it by their distance; a Ritz coordinate
@@ -390,13 +462,14 @@ impl System {
             n,
             g: options.gravity,
             bodies,
+            ground: flexible_ground.then_some(nj),
             root,
             hinges,
             cylinders,
             nz: offset,
             scale,
         };
-        let mut per_body: Vec<Vec<&Matrix3xX<f64>>> = vec![Vec::new(); nj];
+        let mut per_body: Vec<Vec<&Matrix3xX<f64>>> = vec![Vec::new(); system.bodies.len()];
         for t in system
             .hinges
             .iter()
@@ -435,12 +508,26 @@ impl System {
     fn poses(&self, z: &DVector<f64>, zd: &DVector<f64>, zdd: &DVector<f64>) -> Vec<Pose> {
         let n = self.n;
         let mut out: Vec<Pose> = Vec::with_capacity(self.bodies.len());
+        let fixed = |r: Vector3<f64>| Pose {
+            rot: Rotation3::identity(),
+            omega: 0.0,
+            alpha: 0.0,
+            r,
+            v: Vector3::zeros(),
+            a: Vector3::zeros(),
+            jr: DMatrix::zeros(3, self.nz),
+            jphi: DVector::zeros(self.nz),
+        };
+        let ground = self.ground.map(|g| (fixed(self.bodies[g].modes.origin), g));
         let (mut phi, mut omega, mut alpha) = (0.0, 0.0, 0.0);
         for (j, hinge) in self.hinges.iter().enumerate() {
-            let mut pose = match (hinge, out.last()) {
-                (Some((h, turn)), Some(p)) => {
+            let parent = match j {
+                0 => ground.as_ref().map(|(p, g)| (p, *g)),
+                _ => out.last().map(|p| (p, j - 1)),
+            };
+            let mut pose = match (hinge, parent) {
+                (Some((h, turn)), Some((p, pb))) => {
                     // The child's frame turns with the parent's hinge grid.
-                    let pb = j - 1;
                     phi += turn.dot(&self.q(pb, z));
                     omega += turn.dot(&self.q(pb, zd));
                     alpha += turn.dot(&self.q(pb, zdd));
@@ -482,16 +569,7 @@ impl System {
                         jphi,
                     }
                 }
-                _ => Pose {
-                    rot: Rotation3::identity(),
-                    omega: 0.0,
-                    alpha: 0.0,
-                    r: self.root,
-                    v: Vector3::zeros(),
-                    a: Vector3::zeros(),
-                    jr: DMatrix::zeros(3, self.nz),
-                    jphi: DVector::zeros(self.nz),
-                },
+                _ => fixed(self.root),
             };
             phi += z[j];
             omega += zd[j];
@@ -502,6 +580,7 @@ impl System {
             pose.jphi[j] += 1.0;
             out.push(pose);
         }
+        out.extend(ground.map(|(p, _)| p));
         out
     }
 
@@ -561,6 +640,7 @@ impl System {
             stiffness,
             rates,
             damping,
+            gravity: self.g,
         })
     }
 
@@ -707,10 +787,11 @@ impl System {
             // Gravity as the gradient of V_g = −g·(m r + R s(q)) (first moment s), so that it
             // is conservative whatever the element mass matrices (F1).
             let moment = pose.rot * self.first_moment(b, z);
-            let f_r = pose.rot * Vector3::new(gc[0], gc[1], gc[2]) - self.g * body.modes.mass();
+            let f_r =
+                pose.rot * Vector3::new(gc[0], gc[1], gc[2]) - drive.gravity * body.modes.mass();
             let f_phi = gc[gram_index::ROTATION] + q.dot(&gc.rows(m + nb, nb))
-                - self.g.dot(&self.n.cross(&moment));
-            let rg = pose.rot.inverse() * self.g;
+                - drive.gravity.dot(&self.n.cross(&moment));
+            let rg = pose.rot.inverse() * drive.gravity;
             res += pose.jr.transpose() * DVector::from_column_slice(f_r.as_slice());
             res += &pose.jphi * f_phi;
             for k in 0..nb {
@@ -773,8 +854,8 @@ impl System {
         for (b, (body, pose)) in self.bodies.iter().zip(&poses).enumerate() {
             let q = self.q(b, z);
             let moment = self.first_moment(b, z);
-            potential -= self
-                .g
+            potential -= drive
+                .gravity
                 .dot(&(body.modes.mass() * pose.r + pose.rot * moment));
             potential += 0.5
                 * (0..body.n)
@@ -820,11 +901,41 @@ impl System {
             .fold(0.0, f64::max)
     }
 
-    /// Static equilibrium f(z, 0, 0) = 0 by Newton from z = 0.
+    /// Static equilibrium f(z, 0, 0) = 0 by Newton from z = 0; when Newton fails under the whole
+    /// weight at once (sags of metres on a 56 m boom), gravity is ramped up in 2, 4, … 64 steps.
     fn equilibrium(&self, drive: &DriveState) -> Result<DVector<f64>, MotionError> {
+        let mut steps = 1;
+        loop {
+            let mut z = DVector::zeros(self.nz);
+            let reached = (1..=steps).try_for_each(|i| {
+                let ramp = DriveState {
+                    gravity: drive.gravity * (i as f64 / steps as f64),
+                    prescribed: drive.prescribed.clone(),
+                    stiffness: drive.stiffness.clone(),
+                    rates: drive.rates.clone(),
+                    damping: drive.damping.clone(),
+                };
+                z = self.newton(z.clone(), &ramp)?;
+                Some(())
+            });
+            if reached.is_some() {
+                return Ok(z);
+            }
+            if steps >= 64 {
+                return Err(flexible_error(format!(
+                    "no static equilibrium: Newton fails even with gravity applied in {steps} \
+                     steps of {STATIC_ITERATIONS} iterations"
+                )));
+            }
+            steps *= 2;
+        }
+    }
+
+    /// Newton on f(z, 0, 0) = 0 from `z`; None when it does not converge.
+    fn newton(&self, z: DVector<f64>, drive: &DriveState) -> Option<DVector<f64>> {
         let zero = DVector::zeros(self.nz);
         let mut st = State {
-            z: zero.clone(),
+            z,
             zd: zero.clone(),
             zdd: zero.clone(),
             a: zero,
@@ -832,18 +943,16 @@ impl System {
         for _ in 0..STATIC_ITERATIONS {
             let r = self.residual((&st.z, &st.zd, &st.zdd), drive);
             let (kt, _) = self.jacobians(&st, drive);
-            let dz = kt
-                .lu()
-                .solve(&(-r))
-                .ok_or_else(|| flexible_error("the stiffness of the mechanism is singular"))?;
+            let dz = kt.lu().solve(&(-r))?;
+            if !dz.iter().all(|v| v.is_finite()) {
+                return None;
+            }
             st.z += &dz;
             if self.size(&dz) < STATIC_TOLERANCE {
-                return Ok(st.z);
+                return Some(st.z);
             }
         }
-        Err(flexible_error(format!(
-            "no static equilibrium within {STATIC_ITERATIONS} Newton iterations"
-        )))
+        None
     }
 }
 

@@ -35,11 +35,11 @@ pub enum ComponentError {
     #[error(transparent)]
     Solver(#[from] ModalError),
     #[error(
-        "clamped at grid {clamp}, the body is still free to move at grid {node} component \
-         {component} (a part not connected to its hinge?)"
+        "held at {support}, the body is still free to move at grid {node} component \
+         {component} (a part not connected to its hinge or supports?)"
     )]
     Mechanism {
-        clamp: u32,
+        support: String,
         node: u32,
         component: u8,
     },
@@ -47,11 +47,35 @@ pub enum ComponentError {
     UnknownGrid(u32),
 }
 
+/// How the body is held while its modes are computed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Clamp {
+    /// One grid in all six components, the frame's origin (a boom's proximal hinge).
+    Grid(u32),
+    /// The body's own SPCs (set `spc_set`, None: the case control's) — the fixed ground, whose
+    /// frame does not move; `origin` is the grid the frame is measured from.
+    Supports { spc_set: Option<u32>, origin: u32 },
+}
+
+impl Clamp {
+    fn origin(&self) -> u32 {
+        match self {
+            Clamp::Grid(g) | Clamp::Supports { origin: g, .. } => *g,
+        }
+    }
+
+    fn describe(&self) -> String {
+        match self {
+            Clamp::Grid(g) => format!("grid {g}"),
+            Clamp::Supports { .. } => "its SPCs".into(),
+        }
+    }
+}
+
 /// What to reduce.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ComponentRequest {
-    /// The grid clamped in all six components: the body frame's origin (its proximal hinge).
-    pub clamp: u32,
+    pub clamp: Clamp,
     /// Unit normal of the motion plane (the pin axis).
     pub axis: Vector3<f64>,
     /// Grids loaded by joints and cylinders.
@@ -230,22 +254,36 @@ fn sparse_times(a: &faer::sparse::SparseColMat<usize, f64>, x: &Mat<f64>) -> Mat
     out
 }
 
-/// Reduces `body` (the mesh of one body alone; its own SPCs are replaced by the clamp).
+/// Reduces `body` (the mesh of one body alone; with [`Clamp::Grid`] its own SPCs are replaced
+/// by the clamp).
 pub fn component_modes(
     mut body: Model,
     request: &ComponentRequest,
 ) -> Result<ComponentModes, ComponentError> {
-    let clamp = request.clamp;
+    let origin_grid = request.clamp.origin();
     let origin = body
         .nodes
-        .get(clamp)
-        .ok_or(ComponentError::UnknownGrid(clamp))?
+        .get(origin_grid)
+        .ok_or(ComponentError::UnknownGrid(origin_grid))?
         .position;
     // The free body's mass matrix carries the inertia: the clamped grid and whatever rigid
     // elements hang on it move with the frame, and their mass must not be lost with the clamp.
-    body.spcs.clear();
-    body.case_control.clear();
-    let free = assemble(&body, &AssemblyOptions::default())?;
+    // The ground's frame does not move: its supported mass matrix will do.
+    let free = match &request.clamp {
+        Clamp::Grid(_) => {
+            let mut unsupported = body.clone();
+            unsupported.spcs.clear();
+            unsupported.case_control.clear();
+            assemble(&unsupported, &AssemblyOptions::default())?
+        }
+        Clamp::Supports { spc_set, .. } => assemble(
+            &body,
+            &AssemblyOptions {
+                spc_set: *spc_set,
+                mass: None,
+            },
+        )?,
+    };
     let (vectors, eigenvalues, normal_mode_hz, dofs) = if request.rigid {
         (
             Mat::zeros(free.dofs.len(), 0),
@@ -307,24 +345,29 @@ pub fn component_modes(
 /// and the clamped DOF map.
 type RitzBasis = (Mat<f64>, Vec<f64>, Vec<f64>, DofMap);
 
-/// The Ritz basis of the body clamped at `request.clamp`.
+/// The Ritz basis of the body held by `request.clamp`.
 fn ritz_basis(
     body: &mut Model,
     request: &ComponentRequest,
     origin: &Vector3<f64>,
 ) -> Result<RitzBasis, ComponentError> {
-    let clamp = request.clamp;
     const CLAMP_SET: u32 = 1;
-    body.spcs = vec![SpcCard::Spc1 {
-        sid: CLAMP_SET,
-        components: Components::ALL,
-        nodes: vec![clamp],
-    }];
-    body.case_control.clear();
+    let spc_set = match &request.clamp {
+        Clamp::Grid(g) => {
+            body.spcs = vec![SpcCard::Spc1 {
+                sid: CLAMP_SET,
+                components: Components::ALL,
+                nodes: vec![*g],
+            }];
+            body.case_control.clear();
+            Some(CLAMP_SET)
+        }
+        Clamp::Supports { spc_set, .. } => *spc_set,
+    };
     let assembled = assemble(
         body,
         &AssemblyOptions {
-            spc_set: Some(CLAMP_SET),
+            spc_set,
             mass: None,
         },
     )?;
@@ -340,7 +383,7 @@ fn ritz_basis(
     let mechanism = |dof: usize| {
         let (node, component) = dofs.describe(dof);
         ComponentError::Mechanism {
-            clamp,
+            support: request.clamp.describe(),
             node,
             component,
         }
