@@ -412,3 +412,57 @@ fn cpt56_with_its_flexible_chassis_matches_the_full_mesh() {
         "{linear} Hz against {modal} Hz"
     );
 }
+
+#[test]
+fn a_six_bar_joint_is_refused_by_name_and_bad_options_are_named() {
+    #[path = "fixtures/six_bar.rs"]
+    #[allow(dead_code)] // its pin tables serve the posture tests
+    mod six_bar;
+    let mut model = bdf::read_text(Path::new("six_bar.bdf"), six_bar::DECK)
+        .expect("deck")
+        .model;
+    let file = Path::new("boom.toml");
+    let spec = BoomToml::parse(file, six_bar::BOOM_TOML).expect("boom.toml");
+    let kin = Kinematics::new(file, spec, &mut model).expect("checks");
+    let opts = MotionOptions {
+        drives: vec![None],
+        duration: 1.0,
+        dt: 0.1,
+        outputs: vec![],
+        gravity: Vector3::new(0.0, 0.0, -G),
+    };
+    let err = flexible_motion(&model, &kin, &opts, &FlexibleOptions::default())
+        .expect_err("six-bar refused")
+        .to_string();
+    assert!(err.contains("joint `boom1` moves link, rocker"), "{err}");
+    let (model, kin) = posed("horizontal");
+    let opts = options(&kin, vec![None; 4], 1.0, 0.1, G);
+    for (flex, name) in [
+        (
+            FlexibleOptions {
+                damping: -0.1,
+                ..Default::default()
+            },
+            "`damping` = -0.1",
+        ),
+        (
+            FlexibleOptions {
+                rho_infinity: 1.5,
+                ..Default::default()
+            },
+            "`rho_infinity` = 1.5",
+        ),
+        (
+            FlexibleOptions {
+                tolerance: 0.0,
+                ..Default::default()
+            },
+            "`tolerance` = 0",
+        ),
+    ] {
+        let err = flexible_motion(&model, &kin, &opts, &flex)
+            .expect_err("refused")
+            .to_string();
+        assert!(err.contains(name), "{err}");
+    }
+}
