@@ -468,6 +468,10 @@ fn cantilever_euler_bernoulli_blevins_table_8_1() {
         for n in [10, 20, 40] {
             let d = eb_cantilever(n, coupled);
             let m = modes(&d.model(), 4);
+            assert_eq!(
+                m.rigid_body_modes, 0,
+                "a clamped beam has no rigid-body mode"
+            );
             let (ei, rho_a) = (E * d.i1, RHO * d.area);
             let h = 1.0 / n as f64;
             let mut errs = Vec::new();
@@ -540,8 +544,8 @@ fn cantilever_euler_bernoulli_blevins_table_8_1() {
 ///
 /// Zero frequency, quantified: |λ_i| ≤ ε·|φ_i|ᵀ|K||φ_i| for i = 1..6, the floating-point floor
 /// of an eigenvalue of a K assembled in double precision, and λ₇ ≥ 1e6 × that floor. The
-/// stricter |f| < 1e-6 f₇ (|λ| < 1e-12 λ₇) lies below the floor for this model and is kept
-/// as the ignored test `free_free_beam_rigid_modes_below_1e_6_of_f7` with the numbers.
+/// stricter |f| < 1e-6 f₇ (|λ| < 1e-12 λ₇) lies below the floor for this model and is met by
+/// the rigid-body deflation (`free_free_beam_rigid_modes_below_1e_6_of_f7`).
 ///
 /// ```text
 ///      1     2     3          41       CBAR 1..40, v = (0,1,0); no SPC, no PS
@@ -637,18 +641,15 @@ fn free_free_beam_blevins_table_8_1() {
     println!("free-free: {:.2} s", t0.elapsed().as_secs_f64());
 }
 
-/// The brief's criterion |f_rigid| < 1e-6 f₇ for the free-free beam of test 2. It asks for
-/// |λ_rigid| < 1e-12 λ₇, below the floating-point floor ε|φ|ᵀ|K||φ| of this model (see
-/// [`rigid_modes_at_floor`]), so it cannot be met by any solver working on this K.
+/// The brief's criterion |f_rigid| < 1e-6 f₇ for the free-free beam of test 2. Below the
+/// floating-point floor ε|φ|ᵀ|K||φ| of this K (see [`rigid_modes_at_floor`]) the computed modes
+/// stop at 1.9e-5 (lumped) and 3.6e-5 (coupled) of f₇; normal_modes' rigid-body deflation finds
+/// them in the span of the geometric rigid motions and returns λ = 0 with those motions.
 #[test]
-#[ignore = "reason: max |f_rigid|/f7 measured 1.9e-5 (lumped) and 3.6e-5 (coupled) on 40 elements; \
-            the worst |λ_rigid| (4.8e-4 lumped, 1.7e-3 coupled, rotation modes) are 0.065 and 0.22 × \
-            the floating-point floor ε|φ|ᵀ|K||φ| ≈ 7.5e-3, while 1e-6 in f needs |λ| < 1.3e-6: \
-            unattainable in double precision without rigid-body deflation (not yet tracked; proposed fix: rigid-body \
-            purification in solve/normal_modes)"]
 fn free_free_beam_rigid_modes_below_1e_6_of_f7() {
     for coupled in [false, true] {
         let m = modes(&free_free_beam(coupled).model(), 9);
+        assert_eq!(m.rigid_body_modes, 6, "coupled={coupled}");
         let f7 = m.frequencies_hz[6];
         for (i, f) in m.frequencies_hz[..6].iter().enumerate() {
             assert!(
@@ -900,8 +901,8 @@ fn simply_supported_square_plate_leissa_4_1() {
 /// Goal: the CQUAD4 box girder of `generate::box_girder` with its clamp removed (~2800 DOFs):
 /// modes 1–6 at zero within the floating-point floor |λ_i| ≤ ε|φ_i|ᵀ|K||φ_i| (as in test 2),
 /// mode 7 elastic (λ₇ ≥ 1e6 × the floor), Σ₁⁶ effective mass = m in x, y and z to 1e-9 and
-/// the elastic modes carrying none of it. The stricter |f| < 1e-6 f₇ is the ignored test
-/// `unsupported_box_girder_rigid_modes_below_1e_6_of_f7` (measured 1.6e-6, below the floor).
+/// the elastic modes carrying none of it. The stricter |f| < 1e-6 f₇ is the test
+/// `unsupported_box_girder_rigid_modes_below_1e_6_of_f7` (met by the rigid-body deflation).
 ///
 /// ```text
 ///        z                          L = 2 m along x, 0.3 (y) × 0.4 (z) m, wall 10 mm,
@@ -968,16 +969,16 @@ fn unsupported_box_girder_six_rigid_body_modes() {
     println!("box girder: {:.2} s", t0.elapsed().as_secs_f64());
 }
 
-/// The brief's criterion |f_rigid| < 1e-6 f₇ on the free box girder of test 5 (below the
-/// floating-point floor of this model, see [`rigid_modes_at_floor`]).
+/// The brief's criterion |f_rigid| < 1e-6 f₇ on the free box girder of test 5: computed, the
+/// rigid modes stop at 1.6e-6 of f₇ (|λ| = 1.7e-6, 0.4 × the floating-point floor 4.1e-6);
+/// deflated onto the geometric rigid motions they are exact (λ = 0), and stay M-orthonormal,
+/// with their effective masses (test 5) unchanged.
 #[test]
-#[ignore = "reason: |f_rigid|/f7 = 1.6e-6 measured (2808 DOFs); |λ_rigid| = 1.7e-6 is 0.4 × the \
-            floating-point floor ε|φ|ᵀ|K||φ| = 4.1e-6, while 1e-6 in f needs |λ| < 6.2e-7: \
-            unattainable in double precision without rigid-body deflation (not yet tracked; proposed fix: rigid-body \
-            purification in solve/normal_modes)"]
 fn unsupported_box_girder_rigid_modes_below_1e_6_of_f7() {
     let (_, model) = free_box_girder();
     let m = modes(&model, 8);
+    assert_eq!(m.rigid_body_modes, 6);
+    assert!(m.generalized_mass.iter().all(|g| (g - 1.0).abs() < 1e-12));
     let f7 = m.frequencies_hz[6];
     for (i, f) in m.frequencies_hz[..6].iter().enumerate() {
         assert!(

@@ -5,6 +5,7 @@ use super::{solve_modes, ModalError, ModalOptions, ModalProgress, ModalSolution}
 use crate::fe::assembly::{assemble, Assembled, AssemblyOptions};
 use crate::fe::dofs::{AssemblyError, DofMap};
 use crate::model::Model;
+use faer::sparse::SparseColMat;
 use std::f64::consts::PI;
 
 #[derive(Debug, thiserror::Error)]
@@ -50,6 +51,9 @@ pub struct Modes {
     /// Free unknowns of the eigenproblem.
     pub n_dof: usize,
     pub dropped_mass: f64,
+    /// Leading modes identified as geometric rigid-body motions (λ = 0; see
+    /// `deflate_rigid_body_modes`).
+    pub rigid_body_modes: usize,
 }
 
 impl Modes {
@@ -234,7 +238,7 @@ pub fn normal_modes(
         cancel: request.cancel.clone(),
         ..Default::default()
     };
-    let solution = solve_modes(&k, &m, &opts, progress).map_err(|e| match e {
+    let mut solution = solve_modes(&k, &m, &opts, progress).map_err(|e| match e {
         ModalError::Singular { dof, shift, pivot } => {
             let (node, component) = dofs.describe(dof);
             ModesError::Mechanism {
@@ -247,6 +251,7 @@ pub fn normal_modes(
     })?;
     let n_modes = solution.eigenvalues.len();
     let rigid = rigid_body_vectors(model, &dofs);
+    let rigid_body_modes = deflate_rigid_body_modes(&k, &m, &rigid, &mut solution);
     let mut effective_mass = Vec::with_capacity(n_modes);
     let mut generalized_mass = Vec::with_capacity(n_modes);
     let mut mphi = vec![0.0; dofs.len()];
@@ -287,7 +292,102 @@ pub fn normal_modes(
         solution,
         dofs,
         dropped_mass,
+        rigid_body_modes,
     })
+}
+
+/// Rigid-body deflation. A K assembled in floating point annihilates the rigid motions only to
+/// its rounding, so computed rigid-body modes come out at |λ| ≈ ε|φ|ᵀ|K||φ|, not 0 (1.6e-6 of
+/// f₇ on an unsupported box girder). The geometric rigid motions R (translations, rotations
+/// about the origin) that K annihilates to that rounding, column by column, are exact null
+/// vectors of the exact K; a computed mode lying in their span (M-norm of the remainder below
+/// 1e-6) is replaced by its projection there, M-orthonormalised, with λ = 0. Returns how many.
+/// A mechanism or a supported model has no such columns (or its modes lie outside their span)
+/// and is left as computed.
+fn deflate_rigid_body_modes(
+    k: &SparseColMat<usize, f64>,
+    m: &SparseColMat<usize, f64>,
+    rigid: &[[f64; 6]],
+    solution: &mut ModalSolution,
+) -> usize {
+    let n = rigid.len();
+    let product = |a: &SparseColMat<usize, f64>, x: &[f64], absolute: bool| -> Vec<f64> {
+        let mut out = vec![0.0; n];
+        let a = a.as_ref();
+        for (j, &xj) in x.iter().enumerate() {
+            for (&r, &v) in a.row_idx_of_col_raw(j).iter().zip(a.val_of_col(j)) {
+                out[r] += if absolute { (v * xj).abs() } else { v * xj };
+            }
+        }
+        out
+    };
+    let inf = |v: &[f64]| v.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
+    let null: Vec<Vec<f64>> = (0..6)
+        .map(|c| rigid.iter().map(|row| row[c]).collect::<Vec<f64>>())
+        .filter(|r| {
+            let scale = inf(&product(k, r, true));
+            inf(r) > 0.0 && inf(&product(k, r, false)) <= 1e3 * f64::EPSILON * scale
+        })
+        .collect();
+    if null.is_empty() {
+        return 0;
+    }
+    // An M-orthonormal basis Q of their span (massless directions dropped).
+    let mr: Vec<Vec<f64>> = null.iter().map(|r| product(m, r, false)).collect();
+    let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let p = null.len();
+    let gram = nalgebra::DMatrix::from_fn(p, p, |i, j| dot(&null[i], &mr[j]));
+    let eig = nalgebra::SymmetricEigen::new(gram);
+    let largest = eig.eigenvalues.max();
+    let keep: Vec<usize> = (0..p)
+        .filter(|&i| eig.eigenvalues[i] > 1e-12 * largest)
+        .collect();
+    let basis = |cols: &[Vec<f64>]| -> Vec<Vec<f64>> {
+        keep.iter()
+            .map(|&c| {
+                let w = eig.eigenvalues[c].sqrt();
+                (0..n)
+                    .map(|r| {
+                        (0..p)
+                            .map(|i| cols[i][r] * eig.eigenvectors[(i, c)])
+                            .sum::<f64>()
+                            / w
+                    })
+                    .collect()
+            })
+            .collect()
+    };
+    let (q, mq) = (basis(&null), basis(&mr));
+    // The leading computed modes that lie in span(Q): their coordinates C = QᵀMφ.
+    let mut coordinates: Vec<Vec<f64>> = Vec::new();
+    for i in 0..solution.eigenvalues.len().min(q.len()) {
+        let phi: Vec<f64> = (0..n).map(|r| solution.vectors[(r, i)]).collect();
+        let c: Vec<f64> = mq.iter().map(|col| dot(col, &phi)).collect();
+        let outside = 1.0 - c.iter().map(|x| x * x).sum::<f64>();
+        if outside > 1e-12 {
+            break;
+        }
+        coordinates.push(c);
+    }
+    let count = coordinates.len();
+    if count == 0 {
+        return 0;
+    }
+    // Φ = Q C (CᵀC)^(-1/2): the projections, M-orthonormal.
+    let c = nalgebra::DMatrix::from_fn(q.len(), count, |a, b| coordinates[b][a]);
+    let ctc = c.transpose() * &c;
+    let e = nalgebra::SymmetricEigen::new(ctc);
+    let inv_sqrt = &e.eigenvectors
+        * nalgebra::DMatrix::from_diagonal(&e.eigenvalues.map(|l| 1.0 / l.sqrt()))
+        * e.eigenvectors.transpose();
+    let c = c * inv_sqrt;
+    for i in 0..count {
+        for r in 0..n {
+            solution.vectors[(r, i)] = (0..q.len()).map(|a| q[a][r] * c[(a, i)]).sum();
+        }
+        solution.eigenvalues[i] = 0.0;
+    }
+    count
 }
 
 #[cfg(test)]
