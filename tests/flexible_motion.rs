@@ -21,7 +21,11 @@ use std::sync::OnceLock;
 const G: f64 = 9.80665;
 
 fn posed(posture: &str) -> (Model, Kinematics) {
-    let deck = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/rig4/rig4.bdf");
+    posed_deck("models/rig4/rig4.bdf", posture)
+}
+
+fn posed_deck(deck: &str, posture: &str) -> (Model, Kinematics) {
+    let deck = Path::new(env!("CARGO_MANIFEST_DIR")).join(deck);
     let mut model = bdf::read(&deck).expect("deck reads").model;
     let file = BoomToml::beside(&deck).expect("boom.toml");
     let spec = BoomToml::read(&file).expect("boom.toml reads");
@@ -388,13 +392,7 @@ fn rigid_booms_on_oil_springs_sag_by_the_compression_of_the_cylinders() {
 fn cpt56_with_its_flexible_chassis_matches_the_full_mesh() {
     // The 56 m truck: five booms on their cylinders and the ground (turntable, chassis,
     // outriggers) flexible on the deck's supports. Linear regime (1 % of gravity).
-    let deck = Path::new(env!("CARGO_MANIFEST_DIR")).join("models/cpt56/cpt56.bdf");
-    let mut model = bdf::read(&deck).expect("deck").model;
-    let file = BoomToml::beside(&deck).expect("boom.toml");
-    let spec = BoomToml::read(&file).expect("reads");
-    let mut kin = Kinematics::new(&file, spec, &mut model).expect("checks");
-    let p = kin.named("horizontal").expect("posture");
-    kin.set_posture(&mut model, &p).expect("posture sets");
+    let (model, kin) = posed_deck("models/cpt56/cpt56.bdf", "horizontal");
     let g = 0.01 * G;
     let opts = options(&kin, vec![None; kin.joint_count()], 0.02, 0.02, g);
     let m = flexible_motion(&model, &kin, &opts, &FlexibleOptions::default()).expect("flexible");

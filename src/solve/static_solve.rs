@@ -10,7 +10,7 @@
 use super::factor::{ShiftedFactor, SymbolicPencil};
 use super::normal_modes::{rigid_body_vectors, Modes};
 use super::{ModalError, ModalOptions};
-use crate::fe::assembly::{assemble, AssemblyOptions};
+use crate::fe::assembly::{assemble, Assembled, AssemblyOptions};
 use crate::fe::dofs::{AssemblyError, DofMap};
 use crate::model::Model;
 use faer::sparse::linalg::matmul::sparse_dense_matmul;
@@ -106,13 +106,7 @@ fn solve_cases(
     block: usize,
     visit: &mut Visit<'_>,
 ) -> Result<DofMap, StaticError> {
-    let assembled = assemble(
-        model,
-        &AssemblyOptions {
-            spc_set,
-            mass: None,
-        },
-    )?;
+    let assembled = assemble_supported(model, spc_set)?;
     let (k, m, dofs) = (&assembled.k, &assembled.m, assembled.dofs);
     let n = dofs.len();
     if let Some(modes) = modes {
@@ -143,6 +137,17 @@ fn solve_cases(
         visit(b * block, &dofs, rhs.as_ref())?;
     }
     Ok(dofs)
+}
+
+/// K and M reduced as for the modes (same SPC set, same AUTOSPC; mass as PARAM,COUPMASS says).
+fn assemble_supported(model: &Model, spc_set: Option<u32>) -> Result<Assembled, StaticError> {
+    Ok(assemble(
+        model,
+        &AssemblyOptions {
+            spc_set,
+            mass: None,
+        },
+    )?)
 }
 
 /// The symbolic analysis of K (and M's pattern) with the modal solver's default ordering.
@@ -190,13 +195,7 @@ pub fn solve_gravity(
     spc_set: Option<u32>,
     g: Vector3<f64>,
 ) -> Result<StaticSolution, StaticError> {
-    let assembled = assemble(
-        model,
-        &AssemblyOptions {
-            spc_set,
-            mass: None,
-        },
-    )?;
+    let assembled = assemble_supported(model, spc_set)?;
     let (k, m, dofs) = (&assembled.k, &assembled.m, assembled.dofs);
     let pencil = stiffness_pencil(k, m)?;
     let factor = factor_stiffness(&pencil, k, m, &dofs)?;
