@@ -1007,6 +1007,92 @@ pub struct FlexibleHistory {
     pub frequencies: Vec<f64>,
 }
 
+impl Alpha {
+    /// The state at t + h for the acceleration z̈ at t + h (the generalised-α update).
+    fn advance(&self, st: &State, zdd1: &DVector<f64>, h: f64) -> State {
+        let a1 = (&st.zdd * self.af + zdd1 * (1.0 - self.af) - &st.a * self.am) / (1.0 - self.am);
+        let z =
+            &st.z + &st.zd * h + &st.a * (h * h * (0.5 - self.beta)) + &a1 * (h * h * self.beta);
+        let zd = &st.zd + &st.a * (h * (1.0 - self.gamma)) + &a1 * (h * self.gamma);
+        State {
+            z,
+            zd,
+            zdd: zdd1.clone(),
+            a: a1,
+        }
+    }
+
+    /// ∂z_{n+1}/∂z̈_{n+1} and ∂ż_{n+1}/∂z̈_{n+1} for a step h.
+    fn derivatives(&self, h: f64) -> (f64, f64) {
+        let r = (1.0 - self.af) / (1.0 - self.am);
+        (h * h * self.beta * r, h * self.gamma * r)
+    }
+
+    /// The local error estimate h²(β − 1/6)(a_{n+1} − a_n) (Zienkiewicz & Xie 1991).
+    fn local_error(&self, st: &State, next: &State, h: f64) -> DVector<f64> {
+        (&next.a - &st.a) * (h * h * (self.beta - 1.0 / 6.0)).abs()
+    }
+}
+
+/// Newton on z̈_{n+1} with the iteration matrix M + γ′C_t + β′K_t; the Jacobians are kept
+/// while Newton converges within 3 iterations, the factored matrix while h stays.
+struct Newton<'a> {
+    system: &'a System,
+    coef: Alpha,
+    tolerance: f64,
+    jacobians: Option<(DMatrix<f64>, DMatrix<f64>)>,
+    iteration: Option<(f64, nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>)>,
+}
+
+impl Newton<'_> {
+    /// The state after a step h from `st`, or None when Newton fails even with fresh
+    /// Jacobians.
+    fn solve(
+        &mut self,
+        st: &State,
+        h: f64,
+        drive: &DriveState,
+        stats: &mut IntegrationStats,
+    ) -> Option<State> {
+        let (bp, gp) = self.coef.derivatives(h);
+        for attempt in 0..2 {
+            let mut zdd1 = st.zdd.clone();
+            if attempt == 1 || self.jacobians.is_none() {
+                let trial = self.coef.advance(st, &zdd1, h);
+                self.jacobians = Some(self.system.jacobians(&trial, drive));
+                stats.jacobians += 1;
+                self.iteration = None;
+            }
+            if self
+                .iteration
+                .as_ref()
+                .is_none_or(|(factored, _)| (factored / h - 1.0).abs() > 1e-12)
+            {
+                let (kt, ct) = self.jacobians.as_ref().expect("computed above");
+                let s = self.system.mass(&self.coef.advance(st, &zdd1, h).z) + ct * gp + kt * bp;
+                self.iteration = Some((h, s.lu()));
+            }
+            let lu = &self.iteration.as_ref().expect("factored above").1;
+            for it in 0..NEWTON_ITERATIONS {
+                let trial = self.coef.advance(st, &zdd1, h);
+                let r = self
+                    .system
+                    .residual((&trial.z, &trial.zd, &trial.zdd), drive);
+                let Some(delta) = lu.solve(&(-r)) else { break };
+                zdd1 += &delta;
+                if self.system.size(&(&delta * bp)) <= NEWTON_FRACTION * self.tolerance {
+                    if it > 3 {
+                        self.jacobians = None;
+                    }
+                    return Some(self.coef.advance(st, &zdd1, h));
+                }
+            }
+        }
+        self.iteration = None;
+        None
+    }
+}
+
 /// Work counters of a flexible run.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct IntegrationStats {
@@ -1015,14 +1101,8 @@ pub struct IntegrationStats {
     pub jacobians: usize,
 }
 
-/// The flexible motion of `model` (in the posture `kin` last set) under `options.drives`;
-/// the rigid motion of the same drives is the reference of the deflections.
-pub fn flexible_motion(
-    model: &Model,
-    kin: &Kinematics,
-    options: &MotionOptions,
-    flex: &FlexibleOptions,
-) -> Result<Motion, MotionError> {
+/// Refuses settings outside their range, naming them.
+fn check_options(flex: &FlexibleOptions) -> Result<(), MotionError> {
     for (name, value, ok) in [
         (
             "damping",
@@ -1048,6 +1128,18 @@ pub fn flexible_motion(
             });
         }
     }
+    Ok(())
+}
+
+/// The flexible motion of `model` (in the posture `kin` last set) under `options.drives`;
+/// the rigid motion of the same drives is the reference of the deflections.
+pub fn flexible_motion(
+    model: &Model,
+    kin: &Kinematics,
+    options: &MotionOptions,
+    flex: &FlexibleOptions,
+) -> Result<Motion, MotionError> {
+    check_options(flex)?;
     let rigid = rigid_motion(model, kin, options)?;
     let (system, tracked) = System::build(model, kin, options, flex)?;
     let nz = system.nz;
@@ -1074,7 +1166,6 @@ pub fn flexible_motion(
         zdd: zdd0.clone(),
         a: zdd0,
     };
-    let coef = Alpha::new(flex.rho_infinity);
     let nj = system.hinges.len();
     let state = kin.state().clone();
     let mut history = FlexibleHistory {
@@ -1127,9 +1218,13 @@ pub fn flexible_motion(
 
     let mut h = options.dt;
     let mut t = 0.0;
-    let mut iteration: Option<(f64, nalgebra::LU<f64, nalgebra::Dyn, nalgebra::Dyn>)> = None;
-    let mut jac: Option<(DMatrix<f64>, DMatrix<f64>)> = None;
-    let scale = 1.0 / (1.0 - coef.am);
+    let mut newton = Newton {
+        system: &system,
+        coef: Alpha::new(flex.rho_infinity),
+        tolerance: flex.tolerance,
+        jacobians: None,
+        iteration: None,
+    };
     for k in 1..rigid.times.len() {
         let target = rigid.times[k];
         while t < target {
@@ -1145,22 +1240,6 @@ pub fn flexible_motion(
                 )));
             }
             let t1 = t + h;
-            let bp = h * h * coef.beta * (1.0 - coef.af) * scale;
-            let gp = h * coef.gamma * (1.0 - coef.af) * scale;
-            let advance = |zdd1: &DVector<f64>| {
-                let a1 = (&st.zdd * coef.af + zdd1 * (1.0 - coef.af) - &st.a * coef.am) * scale;
-                let z1 = &st.z
-                    + &st.zd * h
-                    + &st.a * (h * h * (0.5 - coef.beta))
-                    + &a1 * (h * h * coef.beta);
-                let zd1 = &st.zd + &st.a * (h * (1.0 - coef.gamma)) + &a1 * (h * coef.gamma);
-                State {
-                    z: z1,
-                    zd: zd1,
-                    zdd: zdd1.clone(),
-                    a: a1,
-                }
-            };
             let turned = (st.z.rows(0, nj) - &damping.0).amax();
             if flex.damping > 0.0 && turned > DAMPING_RENEWAL {
                 let here = system.drive_state(t, undamped.clone())?;
@@ -1170,50 +1249,13 @@ pub fn flexible_motion(
                 );
             }
             let drive = system.drive_state(t1, damping.1.clone())?;
-            let mut zdd1 = st.zdd.clone();
-            let mut converged = None;
-            for attempt in 0..2 {
-                if attempt == 1 || jac.is_none() {
-                    jac = Some(system.jacobians(&advance(&zdd1), &drive));
-                    history.stats.jacobians += 1;
-                    iteration = None;
-                }
-                let needs = iteration
-                    .as_ref()
-                    .is_none_or(|(hh, _)| (hh / h - 1.0).abs() > 1e-12);
-                if needs {
-                    let (kt, ct) = jac.as_ref().expect("computed above");
-                    let s = system.mass(&advance(&zdd1).z) + ct * gp + kt * bp;
-                    iteration = Some((h, s.lu()));
-                }
-                let lu = &iteration.as_ref().expect("factored above").1;
-                let mut ok = false;
-                for it in 0..NEWTON_ITERATIONS {
-                    let trial = advance(&zdd1);
-                    let r = system.residual((&trial.z, &trial.zd, &trial.zdd), &drive);
-                    let Some(delta) = lu.solve(&(-r)) else { break };
-                    zdd1 += &delta;
-                    if system.size(&(&delta * bp)) <= NEWTON_FRACTION * flex.tolerance {
-                        ok = true;
-                        if it > 3 {
-                            jac = None;
-                        }
-                        break;
-                    }
-                }
-                if ok {
-                    converged = Some(advance(&zdd1));
-                    break;
-                }
-                zdd1 = st.zdd.clone();
-            }
+            let converged = newton.solve(&st, h, &drive, &mut history.stats);
             let Some(next) = converged else {
                 history.stats.rejected += 1;
                 h *= 0.5;
-                iteration = None;
                 continue;
             };
-            let error = system.size(&((&next.a - &st.a) * (h * h * (coef.beta - 1.0 / 6.0)).abs()));
+            let error = system.size(&newton.coef.local_error(&st, &next, h));
             let factor = if error > 0.0 {
                 0.9 * (flex.tolerance / error).cbrt()
             } else {
