@@ -686,49 +686,62 @@ impl System {
         Ok((hz, c))
     }
 
-    /// The cylinder's length linear in the deflections: L = |d̄(θ)| + ē(θ)·(G(θ) q), with d̄
+    /// Every cylinder's length linear in the deflections: L = |d̄(θ)| + ē(θ)·(G(θ) q), with d̄
     /// the pins' offset and G = ∂d/∂q on the undeformed booms in the joints' turns θ
-    /// (eq. F2 of docs/theory.md).
-    fn cylinder_length(&self, j: usize, z: &DVector<f64>) -> (f64, DVector<f64>) {
-        let c = &self.cylinders[j];
+    /// (eq. F2 of docs/theory.md), and ∂L/∂z. The frames are posed once for all cylinders.
+    fn cylinder_lengths(&self, z: &DVector<f64>) -> Vec<(f64, DVector<f64>)> {
         let nj = self.hinges.len();
         let zero = DVector::zeros(self.nz);
         let mut frames = z.clone();
         frames.rows_mut(nj, self.nz - nj).fill(0.0);
         let poses = self.poses(&frames, &zero, &zero);
-        let (pa, _, ja) = self.point(&poses, &c.ends[0], &frames, &zero);
-        let (pb, _, jb) = self.point(&poses, &c.ends[1], &frames, &zero);
-        let line = pb - pa;
-        let e = line.normalize();
-        let along = (jb - ja).transpose() * DVector::from_column_slice(e.as_slice());
-        let deflection = along.rows(nj, self.nz - nj).dot(&z.rows(nj, self.nz - nj));
-        (line.norm() + deflection, along)
+        let q = z.rows(nj, self.nz - nj);
+        self.cylinders
+            .iter()
+            .map(|c| {
+                let (pa, _, ja) = self.point(&poses, &c.ends[0], &frames, &zero);
+                let (pb, _, jb) = self.point(&poses, &c.ends[1], &frames, &zero);
+                let line = pb - pa;
+                let e = line.normalize();
+                let along = (jb - ja).transpose() * DVector::from_column_slice(e.as_slice());
+                (line.norm() + along.rows(nj, self.nz - nj).dot(&q), along)
+            })
+            .collect()
     }
 
-    /// Length L, its gradient ∂L/∂z and the force of cylinder `j`.
+    /// Length L, gradient ∂L/∂z and force of every cylinder.
     ///
     /// Linear in the deflections, as the bodies are: an elastic turn of a joint's pins as a
     /// whole leaves L unchanged, so the cylinder's force brings no geometric stiffness of its
     /// own without that of the boom walls that carry its reaction (docs/theory.md, "Flexible
-    /// multibody"). The gradient in the joint turns is a central difference of L.
-    fn cylinder_state(
+    /// model"). The gradient in the joint turns is a central difference of L.
+    fn cylinder_states(
         &self,
-        j: usize,
         z: &DVector<f64>,
         drive: &DriveState,
-    ) -> (f64, DVector<f64>, f64) {
+    ) -> Vec<(f64, DVector<f64>, f64)> {
         let nj = self.hinges.len();
-        let (length, along) = self.cylinder_length(j, z);
-        let mut grad = along;
+        let mut states = self.cylinder_lengths(z);
         for i in 0..nj {
             let (mut up, mut down) = (z.clone(), z.clone());
             up[i] += TURN_STEP;
             down[i] -= TURN_STEP;
-            grad[i] = (self.cylinder_length(j, &up).0 - self.cylinder_length(j, &down).0)
-                / (2.0 * TURN_STEP);
+            let (up, down) = (self.cylinder_lengths(&up), self.cylinder_lengths(&down));
+            for (j, (_, grad)) in states.iter_mut().enumerate() {
+                grad[i] = (up[j].0 - down[j].0) / (2.0 * TURN_STEP);
+            }
         }
-        let force = drive.stiffness[j] * (drive.prescribed[j] - length);
-        (length, grad, force)
+        states
+            .into_iter()
+            .enumerate()
+            .map(|(j, (length, grad))| {
+                (
+                    length,
+                    grad,
+                    drive.stiffness[j] * (drive.prescribed[j] - length),
+                )
+            })
+            .collect()
     }
 
     /// The coefficients c of the body-frame acceleration ü = S c (S as in the Gram matrix).
@@ -802,8 +815,7 @@ impl System {
                 res[body.offset + k] += gc[m + k] + body.modes.eigenvalues[k] * q[k];
             }
         }
-        for j in 0..self.cylinders.len() {
-            let (_, grad, force) = self.cylinder_state(j, z, drive);
+        for (_, grad, force) in self.cylinder_states(z, drive) {
             res -= grad * force;
         }
         res + &drive.damping * (zd - &drive.rates)
@@ -862,9 +874,8 @@ impl System {
                     .map(|k| body.modes.eigenvalues[k] * q[k] * q[k])
                     .sum::<f64>();
         }
-        for j in 0..self.cylinders.len() {
-            let (_, _, force) = self.cylinder_state(j, z, drive);
-            potential += 0.5 * force * force / drive.stiffness[j];
+        for ((_, _, force), k) in self.cylinder_states(z, drive).iter().zip(&drive.stiffness) {
+            potential += 0.5 * force * force / k;
         }
         kinetic + potential
     }
@@ -1197,8 +1208,11 @@ pub fn flexible_motion(
         let t = rigid.times[k];
         let poses = system.poses(&st.z, &st.zd, &st.zdd);
         let drive = system.drive_state(t, undamped.clone())?;
-        for j in 0..nj {
-            let (length, _, force) = system.cylinder_state(j, &st.z, &drive);
+        for (j, (length, _, force)) in system
+            .cylinder_states(&st.z, &drive)
+            .into_iter()
+            .enumerate()
+        {
             motion.angles[j].push(state.relative[j] + st.z[j]);
             motion.strokes[j].push(length);
             motion.forces[j].push(force);
