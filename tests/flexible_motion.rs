@@ -321,7 +321,7 @@ fn the_lift_leaves_residual_vibration_that_decays_and_raises_the_cylinder_force(
         late / early
     );
     assert!(
-        (late / early / expected - 1.0).abs() < 0.25,
+        (late / early / expected - 1.0).abs() < 0.05,
         "decay {} against {expected}",
         late / early
     );
