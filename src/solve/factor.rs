@@ -35,6 +35,7 @@ use faer::{Conj, MatMut, Par, Side};
 use super::error::ModalError;
 use super::options::OrderingChoice;
 use super::ordering::{metis_nested_dissection, OrderingKind};
+use super::supernodal_solve::solve_scaled;
 
 /// Symbolic analysis of the pencil `(K, M)`, reusable for any shift and for
 /// new values with the same patterns.
@@ -308,6 +309,11 @@ impl ShiftedFactor<'_> {
 
     /// `rhs ← (K − σM)⁻¹ rhs`.
     pub fn solve_in_place(&self, mut rhs: MatMut<'_, f64>, par: Par) {
+        let symbolic = &self.pencil.symbolic;
+        if let SymbolicCholeskyRaw::Supernodal(supernodal) = symbolic.raw() {
+            solve_scaled(supernodal, &self.values, symbolic.perm(), &self.scale, rhs);
+            return;
+        }
         let scale_rows = |rhs: &mut MatMut<'_, f64>| {
             for j in 0..rhs.ncols() {
                 for (i, s) in self.scale.iter().enumerate() {
@@ -316,7 +322,6 @@ impl ShiftedFactor<'_> {
             }
         };
         scale_rows(&mut rhs);
-        let symbolic = &self.pencil.symbolic;
         let mut mem = MemBuffer::new(symbolic.solve_in_place_scratch::<f64>(rhs.ncols(), par));
         LdltRef::new(symbolic, &self.values).solve_in_place_with_conj(
             Conj::No,
@@ -480,6 +485,51 @@ mod tests {
                     let f = p.factor(k2.as_ref(), m2.as_ref(), sigma, Par::Seq).unwrap();
                     assert_eq!(f.negative_pivots(), below, "sigma {sigma}");
                 }
+            }
+        }
+    }
+
+    #[test]
+    fn block_solves_of_both_factor_kinds_satisfy_the_shifted_system() {
+        // badly scaled (weights 1 … 1e3) and indefinite (σ inside the spectrum)
+        let (k, m) = laplacian_with_loose_dof(12, usize::MAX);
+        let w = |i: usize| 10f64.powi((i % 4) as i32);
+        let weigh = |a: &SparseColMat<usize, f64>| {
+            let mut t = vec![];
+            for j in 0..a.ncols() {
+                for (i, &v) in a.row_idx_of_col(j).zip(a.val_of_col(j)) {
+                    t.push(Triplet::new(i, j, v * w(i) * w(j)));
+                }
+            }
+            SparseColMat::try_new_from_triplets(a.nrows(), a.ncols(), &t).unwrap()
+        };
+        let (k, m) = (weigh(&k), weigh(&m));
+        let sigma = 4.1;
+        let n = k.nrows();
+        let mut shifted = k.to_dense();
+        shifted -= sigma * m.to_dense();
+        let norm_inf = (0..n)
+            .map(|i| (0..n).map(|j| shifted[(i, j)].abs()).sum::<f64>())
+            .fold(0.0, f64::max);
+        for threshold in [
+            SupernodalThreshold::FORCE_SIMPLICIAL,
+            SupernodalThreshold::FORCE_SUPERNODAL,
+        ] {
+            let p =
+                SymbolicPencil::build(k.as_ref(), m.as_ref(), OrderingChoice::Metis, 0, threshold)
+                    .unwrap();
+            let f = p.factor(k.as_ref(), m.as_ref(), sigma, Par::Seq).unwrap();
+            for cols in [1, 3, 8, 11] {
+                let b = faer::Mat::from_fn(n, cols, |i, j| ((i * 31 + j * 17) % 13) as f64 - 6.0);
+                let mut x = b.clone();
+                f.solve_in_place(x.as_mut(), Par::Seq);
+                // backward error, which does not depend on the scaling
+                let err =
+                    (&shifted * &x - &b).norm_max() / (norm_inf * x.norm_max() + b.norm_max());
+                assert!(
+                    err < 1e-13,
+                    "{threshold:?}, {cols} columns: backward error {err:e}"
+                );
             }
         }
     }

@@ -36,6 +36,7 @@
 //! *A block orthogonalization procedure with constant synchronization
 //! requirements*, SIAM J. Sci. Comput. 23 (2002).
 
+mod block_product;
 pub mod component_modes;
 mod dense;
 mod error;
@@ -47,8 +48,10 @@ pub mod normal_modes;
 mod options;
 mod ordering;
 mod ortho;
+mod panels;
 pub mod periodic;
 pub mod static_solve;
+mod supernodal_solve;
 pub mod sweep;
 pub mod transient;
 mod verify;

@@ -7,6 +7,7 @@ use std::time::Instant;
 use faer::sparse::{SparseColMat, SparseColMatRef};
 use faer::Mat;
 
+use super::block_product::without_zeros;
 use super::dense::dense_modes;
 use super::error::ModalError;
 use super::factor::{ShiftedFactor, SymbolicPencil};
@@ -183,7 +184,11 @@ pub fn solve_modes_with(
 ) -> Result<ModalSolution, ModalError> {
     let start = Instant::now();
     pencil.check_patterns(k.as_ref(), m.as_ref())?;
-    let mut solver = Solver::new(pencil, k.as_ref(), m.as_ref(), opts, progress)?;
+    let nonzero = Pencil {
+        k: without_zeros(k.as_ref()),
+        m: without_zeros(m.as_ref()),
+    };
+    let mut solver = Solver::new(pencil, k.as_ref(), m.as_ref(), &nonzero, opts, progress)?;
     let mut solution = solver.run()?;
     solution.stats.seconds.analysis = pencil.seconds();
     solution.stats.seconds.total = start.elapsed().as_secs_f64() + pencil.seconds();
@@ -196,10 +201,18 @@ enum Engine<'a> {
     Lanczos(Box<BlockLanczos<'a>>),
 }
 
+/// K and M without their stored zeros, for the products (the
+/// factorizations need the patterns the symbolic analysis was made for).
+struct Pencil {
+    k: SparseColMat<usize, f64>,
+    m: SparseColMat<usize, f64>,
+}
+
 struct Solver<'a> {
     pencil: &'a SymbolicPencil,
     k: SparseColMatRef<'a, usize, f64>,
     m: SparseColMatRef<'a, usize, f64>,
+    nonzero: &'a Pencil,
     opts: &'a ModalOptions,
     progress: &'a dyn Fn(ModalProgress),
     rho: f64,
@@ -211,6 +224,7 @@ impl<'a> Solver<'a> {
         pencil: &'a SymbolicPencil,
         k: SparseColMatRef<'a, usize, f64>,
         m: SparseColMatRef<'a, usize, f64>,
+        nonzero: &'a Pencil,
         opts: &'a ModalOptions,
         progress: &'a dyn Fn(ModalProgress),
     ) -> Result<Self, ModalError> {
@@ -254,6 +268,7 @@ impl<'a> Solver<'a> {
             pencil,
             k,
             m,
+            nonzero,
             opts,
             progress,
             rho,
@@ -401,7 +416,7 @@ impl<'a> Solver<'a> {
 
         let t_iter = Instant::now();
         let mass = Mass {
-            m: self.m,
+            m: self.nonzero.m.as_ref(),
             par: opts.par,
         };
         let mut engine = if self.stats.dense {
@@ -493,11 +508,10 @@ impl<'a> Solver<'a> {
 
             self.report(ModalPhase::Verification, 0, want);
             let t_ver = Instant::now();
+            let (nk, nm) = (self.nonzero.k.as_ref(), self.nonzero.m.as_ref());
             let modes = match &engine {
-                Engine::Dense((x, f)) => rayleigh_ritz(self.k, self.m, f, x.as_ref(), opts.par),
-                Engine::Lanczos(l) => {
-                    rayleigh_ritz(self.k, self.m, l.factor(), l.locked().0, opts.par)
-                }
+                Engine::Dense((x, f)) => rayleigh_ritz(nk, nm, f, x.as_ref(), opts.par),
+                Engine::Lanczos(l) => rayleigh_ritz(nk, nm, l.factor(), l.locked().0, opts.par),
             };
             self.stats.seconds.verification += t_ver.elapsed().as_secs_f64();
             let eligible: Vec<usize> = (0..modes.lambda.len())

@@ -78,7 +78,7 @@ impl Default for ModalOptions {
             tolerance: 1e-10,
             residual_tolerance: 1e-8,
             max_iterations: 2000,
-            block_size: 3,
+            block_size: 6,
             dense_threshold: 200,
             ordering: OrderingChoice::Auto,
             metis_min_dofs: 10_000,

@@ -13,9 +13,10 @@
 //! vectors with no mass component simply have zero M-norm.
 
 use faer::linalg::matmul::matmul;
-use faer::sparse::linalg::matmul::sparse_dense_matmul;
 use faer::sparse::SparseColMatRef;
 use faer::{Accum, Mat, MatRef, Par, Side};
+
+use super::block_product::symmetric_times;
 
 /// Relative M-norm below which a direction is considered already contained
 /// in the span of the bases (or of the other block columns).
@@ -30,9 +31,7 @@ pub(crate) struct Mass<'a> {
 
 impl Mass<'_> {
     pub fn apply(&self, x: MatRef<'_, f64>) -> Mat<f64> {
-        let mut y = Mat::zeros(x.nrows(), x.ncols());
-        sparse_dense_matmul(y.as_mut(), Accum::Replace, self.m, x, 1.0, self.par);
-        y
+        symmetric_times(self.m, x, self.par)
     }
 }
 
@@ -54,11 +53,18 @@ pub(crate) struct Orthonormalized {
     pub r: Mat<f64>,
 }
 
+/// Growth of the rounding left along the bases by [`svqb`]'s scaling up to
+/// which the clean-up pass is skipped: CGS2 leaves components of about
+/// ε‖w‖ along the bases, so the block stays orthogonal to them to about
+/// 100 ε.
+const CLEANUP_GROWTH: f64 = 100.0;
+
 /// M-orthonormalises the block `w` against `bases` (each with M-orthonormal
 /// columns, mutually M-orthogonal) by CGS2, then within itself by SVQB, then
-/// once more against the bases to remove what SVQB's scaling amplified.
-/// Directions whose M-norm falls below `DROP` times their original norm are
-/// dropped (`q` may have fewer columns than `w`).
+/// — when SVQB's scaling amplified what CGS2 left along the bases by more
+/// than [`CLEANUP_GROWTH`], i.e. when most of `w` lay in their span — once
+/// more against the bases. Directions whose M-norm falls below `DROP` times
+/// their original norm are dropped (`q` may have fewer columns than `w`).
 ///
 /// Products with M: `M w` before the first pass and after it (the first pass
 /// removes most of `w`, and an updated `M w` would keep the rounding of the
@@ -79,18 +85,29 @@ pub(crate) fn orthonormalize(
     for (c, h) in coef.iter_mut().zip(second) {
         *c += h;
     }
-    let (mut q, mut mq, r1) = svqb(w.as_ref(), mw.as_ref(), &before, par);
-    // clean-up pass: SVQB divides by the block's singular values, which
-    // amplifies the (tiny) components left along the bases
+    let first = svqb(w.as_ref(), mw.as_ref(), &before, par);
+    if first.growth <= CLEANUP_GROWTH {
+        return Orthonormalized {
+            q: first.q,
+            mq: first.mq,
+            coef,
+            r: first.r,
+        };
+    }
+    let (mut q, mut mq, r1) = (first.q, first.mq, first.r);
     let h = project_out(&mut q, mq.as_ref(), bases, par);
     update_image(&mut mq, bases, &h, par);
     for (c, h) in coef.iter_mut().zip(h) {
         matmul(c.as_mut(), Accum::Add, h.as_ref(), r1.as_ref(), 1.0, par);
     }
     let ones = vec![1.0; q.ncols()];
-    let (q, mq, r2) = svqb(q.as_ref(), mq.as_ref(), &ones, par);
-    let r = &r2 * &r1;
-    Orthonormalized { q, mq, coef, r }
+    let second = svqb(q.as_ref(), mq.as_ref(), &ones, par);
+    Orthonormalized {
+        q: second.q,
+        mq: second.mq,
+        coef,
+        r: &second.r * &r1,
+    }
 }
 
 /// One block-CGS pass: `h_b = bᵀ(Mw)` for every basis, then `w ← w − Σ b h_b`.
@@ -133,14 +150,20 @@ fn column_m_norms(w: MatRef<'_, f64>, mw: MatRef<'_, f64>) -> Vec<f64> {
         .collect()
 }
 
+/// Result of [`svqb`].
+struct Svqb {
+    q: Mat<f64>,
+    mq: Mat<f64>,
+    r: Mat<f64>,
+    /// Bound of the factor by which the transform scales a column measured
+    /// against its `reference` norm: `max_j reference_j·d_j / √λ_min`.
+    growth: f64,
+}
+
 /// SVQB: `G = wᵀMw`, scaled to unit diagonal, `G = UΛUᵀ`; returns
-/// `q = w D U Λ^{-1/2}` (kept directions only), `Mq`, and `r` with `w ≈ q r`.
-fn svqb(
-    w: MatRef<'_, f64>,
-    mw: MatRef<'_, f64>,
-    reference: &[f64],
-    par: Par,
-) -> (Mat<f64>, Mat<f64>, Mat<f64>) {
+/// `q = w D U Λ^{-1/2}` (kept directions only), `Mq`, `r` with `w ≈ q r`,
+/// and the growth of what `w` carried relative to `reference`.
+fn svqb(w: MatRef<'_, f64>, mw: MatRef<'_, f64>, reference: &[f64], par: Par) -> Svqb {
     let p = w.ncols();
     let g = w.transpose() * mw;
     let d: Vec<f64> = (0..p)
@@ -180,7 +203,17 @@ fn svqb(
         matmul(q.as_mut(), Accum::Replace, w, z.as_ref(), 1.0, par);
         matmul(mq.as_mut(), Accum::Replace, mw, z.as_ref(), 1.0, par);
     }
-    (q, mq, r)
+    let lambda_min = keep
+        .iter()
+        .map(|&i| lambda[i])
+        .fold(f64::INFINITY, f64::min);
+    let scaled = (0..p).map(|j| reference[j] * d[j]).fold(0.0, f64::max);
+    let growth = if k > 0 {
+        scaled / lambda_min.sqrt()
+    } else {
+        0.0
+    };
+    Svqb { q, mq, r, growth }
 }
 
 #[cfg(test)]

@@ -7,10 +7,10 @@
 //! dropped here, so a duplicate can never be returned twice.
 
 use faer::linalg::matmul::matmul;
-use faer::sparse::linalg::matmul::sparse_dense_matmul;
 use faer::sparse::SparseColMatRef;
 use faer::{Accum, Mat, MatRef, Par, Side};
 
+use super::block_product::symmetric_times;
 use super::factor::ShiftedFactor;
 
 /// A mode is judged by ‖Kφ − λMφ‖/‖Kφ‖ when ‖Kφ‖ is at least this fraction
@@ -46,12 +46,7 @@ pub(crate) fn rayleigh_ritz(
     par: Par,
 ) -> RitzModes {
     let (n, c) = (x.nrows(), x.ncols());
-    let product = |a: SparseColMatRef<'_, usize, f64>, x: MatRef<'_, f64>| {
-        let mut y = Mat::zeros(n, x.ncols());
-        sparse_dense_matmul(y.as_mut(), Accum::Replace, a, x, 1.0, par);
-        y
-    };
-    let mx = product(m, x);
+    let mx = symmetric_times(m, x, par);
     let mut w = mx.clone();
     factor.solve_in_place(w.as_mut(), par);
     let sym = |g: Mat<f64>| Mat::from_fn(c, c, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
@@ -101,7 +96,7 @@ pub(crate) fn rayleigh_ritz(
             .iter()
             .map(|&i| factor.shift() + 1.0 / theta[i])
             .collect(),
-        kx: product(k, xs.as_ref()),
+        kx: symmetric_times(k, xs.as_ref(), par),
         x: xs,
         mx: mxs,
     }

@@ -50,9 +50,19 @@ fn run_case(name: &str) {
     let t1 = Instant::now();
     let a = assemble(&model, &AssemblyOptions::default()).expect("assembly");
     let t_asm = t1.elapsed().as_secs_f64();
+    let defaults = ModalOptions::default();
     let opts = ModalOptions {
         count: Some(20),
-        ..Default::default()
+        // BENCH_BLOCK overrides the Lanczos block size, to compare block sizes
+        block_size: std::env::var("BENCH_BLOCK")
+            .ok()
+            .and_then(|b| b.parse().ok())
+            .unwrap_or(defaults.block_size),
+        tolerance: std::env::var("BENCH_TOL")
+            .ok()
+            .and_then(|b| b.parse().ok())
+            .unwrap_or(defaults.tolerance),
+        ..defaults
     };
     let t2 = Instant::now();
     let s = solve_modes(&a.k, &a.m, &opts, &|_| {}).expect("modes");
