@@ -366,15 +366,28 @@ fn union_pattern(
     let mut col = Vec::new();
     col_ptr.push(0);
     for j in 0..n {
-        col.clear();
-        col.extend_from_slice(a.row_idx_of_col_raw(j));
-        col.extend_from_slice(b.row_idx_of_col_raw(j));
-        col.push(j);
-        col.sort_unstable();
-        col.dedup();
-        let d = col.binary_search(&j).unwrap_or_default();
-        diag.push(row_idx.len() + d);
-        row_idx.extend_from_slice(&col);
+        let (ra, rb) = (a.row_idx_of_col_raw(j), b.row_idx_of_col_raw(j));
+        // K and M of an assembly share one sorted pattern with the diagonal:
+        // then the union's column is that column, no sort needed
+        let d = if ra == rb && ra.is_sorted_by(|x, y| x < y) {
+            ra.binary_search(&j).ok()
+        } else {
+            None
+        };
+        if let Some(d) = d {
+            diag.push(row_idx.len() + d);
+            row_idx.extend_from_slice(ra);
+        } else {
+            col.clear();
+            col.extend_from_slice(ra);
+            col.extend_from_slice(rb);
+            col.push(j);
+            col.sort_unstable();
+            col.dedup();
+            let d = col.binary_search(&j).unwrap_or_default();
+            diag.push(row_idx.len() + d);
+            row_idx.extend_from_slice(&col);
+        }
         col_ptr.push(row_idx.len());
     }
     (
@@ -392,7 +405,14 @@ fn entry_map(
     for j in 0..sub.ncols() {
         let urows = union.row_idx_of_col_raw(j);
         let ustart = union.col_range(j).start;
-        for (pos, &i) in sub.col_range(j).zip(sub.row_idx_of_col_raw(j)) {
+        let rows = sub.row_idx_of_col_raw(j);
+        if rows == urows {
+            for (k, pos) in sub.col_range(j).enumerate() {
+                map[pos] = ustart + k;
+            }
+            continue;
+        }
+        for (pos, &i) in sub.col_range(j).zip(rows) {
             map[pos] = ustart + urows.binary_search(&i).unwrap_or_default();
         }
     }
