@@ -51,6 +51,27 @@ fn chain_fixed_free_dense_and_lanczos() {
     assert!(err < 1e-11);
 }
 
+/// Many modes spread over a wide range lock in batches at thick restarts,
+/// and the basis capacity shrinks as modes are locked, so two restarts can
+/// follow one another without a block step in between. The Ritz residuals
+/// must then come from the kept vectors' coupling to the next block (a
+/// restart used to leave them at zero, so the second restart locked
+/// unconverged vectors and the final residual check failed).
+#[test]
+fn many_modes_with_successive_restarts() {
+    let (n, k, m) = (4000, 3.0e4, 2.5);
+    let (kk, mm) = chain(n, k, |_| m, true);
+    let exact = chain_fixed_free_exact(n, k, m);
+    for count in [60, 120] {
+        let s = solve_modes(&kk, &mm, &lanczos_opts(count), &quiet).unwrap();
+        let err = max_rel_err(&s.eigenvalues, &exact[..count]);
+        report(&format!("chain fixed-free n={n}, {count} modes"), &s, err);
+        assert!(err < 1e-10);
+        assert!(m_orthonormality(&mm, &s) < 1e-12);
+        assert_eq!((s.sturm.expected, s.sturm.found), (count, count));
+    }
+}
+
 #[test]
 fn chain_free_free_has_one_zero_mode() {
     let (n, k, m) = (2000, 1.0e3, 1.0);

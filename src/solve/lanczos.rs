@@ -108,8 +108,9 @@ pub(crate) struct BlockLanczos<'a> {
     t: Mat<f64>,
     next: Mat<f64>,
     next_mass: Mat<f64>,
+    /// `C` of `A V = V T + Q C` (`Q` = `next`): nonzero in the last block's
+    /// columns after a block step, in every kept column after a thick restart.
     coupling: Mat<f64>,
-    last_block: usize,
     rng: SplitMix64,
     /// Block steps taken so far.
     pub steps: usize,
@@ -135,7 +136,6 @@ impl<'a> BlockLanczos<'a> {
             next: Mat::zeros(n, 0),
             next_mass: Mat::zeros(n, 0),
             coupling: Mat::zeros(0, 0),
-            last_block: 0,
             rng: SplitMix64(0x5EED_B00D),
             steps: 0,
             restarts: 0,
@@ -171,6 +171,7 @@ impl<'a> BlockLanczos<'a> {
     pub fn fresh_start(&mut self) {
         self.dim = 0;
         let (q, mq) = self.random_block(self.block, None);
+        self.coupling = Mat::zeros(q.ncols(), 0);
         self.next = q;
         self.next_mass = mq;
         self.restarts += 1;
@@ -268,8 +269,7 @@ impl<'a> BlockLanczos<'a> {
             }
         }
         self.dim = j + pc;
-        self.last_block = pc;
-        let (mut q, mut mq, mut coupling) = (o.q, o.mq, o.r);
+        let (mut q, mut mq, mut r) = (o.q, o.mq, o.r);
         let missing = self.block.saturating_sub(q.ncols());
         if missing > 0 {
             let (qr, mqr) = self.random_block(
@@ -282,9 +282,12 @@ impl<'a> BlockLanczos<'a> {
             q = concat(q.as_ref(), qr.as_ref());
             mq = concat(mq.as_ref(), mqr.as_ref());
             let mut padded = Mat::zeros(q.ncols(), pc);
-            padded.get_mut(..coupling.nrows(), ..).copy_from(&coupling);
-            coupling = padded;
+            padded.get_mut(..r.nrows(), ..).copy_from(&r);
+            r = padded;
         }
+        // the old C is now the block of T between the old basis and this block
+        let mut coupling = Mat::zeros(q.ncols(), self.dim);
+        coupling.get_mut(.., j..).copy_from(&r);
         self.next = q;
         self.next_mass = mq;
         self.coupling = coupling;
@@ -305,13 +308,8 @@ impl<'a> BlockLanczos<'a> {
         let k = s.len();
         let vectors = Mat::from_fn(d, k, |i, c| u[(i, k - 1 - c)]);
         let theta: Vec<f64> = (0..k).map(|c| s[k - 1 - c]).collect();
-        let residual = if self.next.ncols() == 0 || self.last_block == 0 {
-            vec![0.0; k]
-        } else {
-            let last = vectors.get(d - self.last_block..d, ..);
-            let r = &self.coupling * last;
-            (0..k).map(|c| r.col(c).norm_l2()).collect()
-        };
+        let r = &self.coupling * &vectors;
+        let residual = (0..k).map(|c| r.col(c).norm_l2()).collect();
         Ritz {
             theta,
             vectors,
@@ -337,9 +335,9 @@ impl<'a> BlockLanczos<'a> {
             matmul(my.as_mut(), Accum::Replace, mv, s.as_ref(), 1.0, par);
             self.locked_mass = concat(self.locked_mass.as_ref(), my.as_ref());
             let mut yp = y.clone();
-            if self.next.ncols() > 0 && self.last_block > 0 {
-                // Ay = θy + Q B Eᵀs  =>  purified x = Ay/θ = y + Q (B Eᵀs)/θ
-                let mut c = &self.coupling * s.get(d - self.last_block..d, ..);
+            if self.next.ncols() > 0 {
+                // Ay = θy + Q C s  =>  purified x = Ay/θ = y + Q (C s)/θ
+                let mut c = &self.coupling * &s;
                 for (col, &l) in lock.iter().enumerate() {
                     let inv = 1.0 / ritz.theta[l];
                     c.col_mut(col).iter_mut().for_each(|x| *x *= inv);
@@ -374,7 +372,8 @@ impl<'a> BlockLanczos<'a> {
         for (i, &kp) in keep.iter().enumerate() {
             self.t[(i, i)] = ritz.theta[kp];
         }
-        self.last_block = 0;
+        // thick restart: A(VS) = (VS)Θ + Q (C S)
+        self.coupling = &self.coupling * &s;
     }
 
     /// Iterates until the `want` algebraically largest θ (locked included)
@@ -472,6 +471,7 @@ impl<'a> BlockLanczos<'a> {
                 let start = self.basis.get(.., ..self.dim).to_owned();
                 self.dim = 0;
                 let o = orthonormalize(start, &[self.locked_basis()], self.op.mass);
+                self.coupling = Mat::zeros(o.q.ncols(), 0);
                 self.next = o.q;
                 self.next_mass = o.mq;
                 self.restarts += 1;

@@ -509,10 +509,11 @@ impl<'a> Solver<'a> {
             self.report(ModalPhase::Verification, 0, want);
             let t_ver = Instant::now();
             let (nk, nm) = (self.nonzero.k.as_ref(), self.nonzero.m.as_ref());
-            let modes = match &engine {
-                Engine::Dense((x, f)) => rayleigh_ritz(nk, nm, f, x.as_ref(), opts.par),
-                Engine::Lanczos(l) => rayleigh_ritz(nk, nm, l.factor(), l.locked().0, opts.par),
+            let (factor, candidates) = match &engine {
+                Engine::Dense((x, f)) => (f, x.as_ref()),
+                Engine::Lanczos(l) => (l.factor(), l.locked().0),
             };
+            let modes = rayleigh_ritz(nk, nm, factor, candidates, opts.par);
             self.stats.seconds.verification += t_ver.elapsed().as_secs_f64();
             let eligible: Vec<usize> = (0..modes.lambda.len())
                 .filter(|&i| {

@@ -63,9 +63,7 @@ unsafe fn avx2<K: PanelKernel, const W: usize>(kernel: &K, panel: &mut [f64]) {
 /// Row `i` of a row-major panel of `W` columns.
 #[inline(always)]
 pub(crate) fn row<const W: usize>(panel: &[f64], i: usize) -> [f64; W] {
-    panel[i * W..i * W + W]
-        .try_into()
-        .expect("row of W values")
+    panel[i * W..i * W + W].try_into().expect("row of W values")
 }
 
 /// Row `i` of a row-major panel of `W` columns, mutable.

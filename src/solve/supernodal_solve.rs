@@ -22,7 +22,6 @@ use faer::MatMut;
 
 use super::panels::{row, row_mut, run, PanelKernel, PANEL};
 
-
 /// `rhs ← S·(P L D Lᵀ Pᵀ)⁻¹·S·rhs` for the factor of the scaled, permuted
 /// matrix: `perm` maps elimination order to original DOFs (x_perm[i] =
 /// rhs[fwd[i]]), `scale` is the diagonal S in original order.
