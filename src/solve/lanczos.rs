@@ -219,6 +219,9 @@ impl<'a> BlockLanczos<'a> {
         }
     }
 
+    /// Grows the basis storage to hold `cols` columns ([`Self::converge`]
+    /// asks for the whole capacity at once: growing by one block per step
+    /// copied, and page-faulted, the whole basis every step).
     fn ensure_storage(&mut self, cols: usize) {
         if self.basis.ncols() < cols {
             let n = self.n();
@@ -437,6 +440,7 @@ impl<'a> BlockLanczos<'a> {
                 self.restarts += 1;
                 continue;
             }
+            self.ensure_storage(cap);
             self.expand();
             self.steps += 1;
             let ritz = self.ritz();
