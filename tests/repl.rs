@@ -354,10 +354,10 @@ fn ctrl_c_stops_a_running_modal_solve_and_keeps_the_session() {
     let history = dir.path().join("history");
     let deck = concat!(env!("CARGO_MANIFEST_DIR"), "/models/cpt56/cpt56.bdf");
     let load = format!("let m = load_model({deck:?}); let x = 5;\r");
-    // 120 modes of the truck take well over ten seconds: Ctrl-C lands in the Lanczos.
+    // 400 modes of the truck take about 25 s: Ctrl-C lands in the Lanczos.
     let keys = [
         (load.as_str(), 1500),
-        ("let modes = run_modal(m, #{ count: 120 });\r", 5000),
+        ("let modes = run_modal(m, #{ count: 400 });\r", 5000),
         ("\x03", 1500),
         ("x + 1\r", 500),
         ("\x04", 300),

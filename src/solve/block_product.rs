@@ -95,11 +95,19 @@ impl PanelKernel for Gather<'_> {
     }
 }
 
-/// A copy of `a` without its stored zeros. The assembly stores element
-/// matrices with their full DOF pattern, and a consistent solid mass
-/// couples only equal components: two thirds of M's stored entries are zero,
-/// and a product reads every stored entry.
-pub(crate) fn without_zeros(a: SparseColMatRef<'_, usize, f64>) -> SparseColMat<usize, f64> {
+/// A copy of `a` without its stored zeros, or `None` when fewer than a
+/// quarter of its entries are zero (the copy would cost more memory than it
+/// saves reading). The assembly stores element matrices with their full DOF
+/// pattern, and a consistent solid mass couples only equal components: two
+/// thirds of M's stored entries are zero, and a product reads every stored
+/// entry; K has next to none.
+pub(crate) fn without_zeros(
+    a: SparseColMatRef<'_, usize, f64>,
+) -> Option<SparseColMat<usize, f64>> {
+    let zeros = a.val().iter().filter(|&&v| v == 0.0).count();
+    if 4 * zeros < a.val().len() {
+        return None;
+    }
     let mut col_ptr = Vec::with_capacity(a.ncols() + 1);
     let (mut rows, mut vals) = (vec![], vec![]);
     col_ptr.push(0);
@@ -114,7 +122,7 @@ pub(crate) fn without_zeros(a: SparseColMatRef<'_, usize, f64>) -> SparseColMat<
         col_ptr.push(rows.len());
     }
     let symbolic = SymbolicSparseColMat::new_checked(a.nrows(), a.ncols(), col_ptr, None, rows);
-    SparseColMat::new(symbolic, vals)
+    Some(SparseColMat::new(symbolic, vals))
 }
 
 #[cfg(test)]
@@ -160,7 +168,7 @@ mod tests {
                 1.0,
                 Par::Seq,
             );
-            let pruned = without_zeros(a.as_ref());
+            let pruned = without_zeros(a.as_ref()).expect("a third of the entries are zero");
             for (matrix, par) in [
                 (a.as_ref(), Par::Seq),
                 (a.as_ref(), Par::rayon(2)),

@@ -41,11 +41,9 @@ use super::supernodal_solve::solve_scaled;
 /// new values with the same patterns.
 #[derive(Debug)]
 pub struct SymbolicPencil {
-    k_pattern: SymbolicSparseColMat<usize>,
-    m_pattern: SymbolicSparseColMat<usize>,
     pattern: SymbolicSparseColMat<usize>,
-    k_map: Vec<usize>,
-    m_map: Vec<usize>,
+    k_embedding: Embedding,
+    m_embedding: Embedding,
     diag: Vec<usize>,
     symbolic: SymbolicCholesky<usize>,
     ordering: OrderingKind,
@@ -86,8 +84,8 @@ impl SymbolicPencil {
             )));
         }
         let (pattern, diag) = union_pattern(k.symbolic(), m.symbolic());
-        let k_map = entry_map(k.symbolic(), pattern.as_ref());
-        let m_map = entry_map(m.symbolic(), pattern.as_ref());
+        let k_embedding = Embedding::new(k.symbolic(), pattern.as_ref())?;
+        let m_embedding = Embedding::new(m.symbolic(), pattern.as_ref())?;
         let params = CholeskySymbolicParams {
             supernodal_flop_ratio_threshold: supernodal,
             ..Default::default()
@@ -119,17 +117,9 @@ impl SymbolicPencil {
             (analyse(SymmetricOrdering::Amd)?, OrderingKind::Amd)
         };
         Ok(Self {
-            k_pattern: k
-                .symbolic()
-                .to_owned()
-                .map_err(|e| ModalError::Ordering(format!("{e:?}")))?,
-            m_pattern: m
-                .symbolic()
-                .to_owned()
-                .map_err(|e| ModalError::Ordering(format!("{e:?}")))?,
             pattern,
-            k_map,
-            m_map,
+            k_embedding,
+            m_embedding,
             diag,
             symbolic,
             ordering: kind,
@@ -164,8 +154,9 @@ impl SymbolicPencil {
         k: SparseColMatRef<'_, usize, f64>,
         m: SparseColMatRef<'_, usize, f64>,
     ) -> Result<(), ModalError> {
-        if !same_pattern(k.symbolic(), self.k_pattern.as_ref())
-            || !same_pattern(m.symbolic(), self.m_pattern.as_ref())
+        let union = self.pattern.as_ref();
+        if !self.k_embedding.matches(k.symbolic(), union)
+            || !self.m_embedding.matches(m.symbolic(), union)
         {
             return Err(ModalError::InvalidInput(
                 "K or M has a different sparsity pattern than the symbolic analysis".into(),
@@ -192,10 +183,10 @@ impl SymbolicPencil {
         // iterate by column ranges: faer allows gaps between columns (col_nnz)
         for j in 0..n {
             for pos in k.col_range(j) {
-                c[self.k_map[pos]] += k.val()[pos];
+                c[self.k_embedding.position(pos)] += k.val()[pos];
             }
             for pos in m.col_range(j) {
-                c[self.m_map[pos]] -= shift * m.val()[pos];
+                c[self.m_embedding.position(pos)] -= shift * m.val()[pos];
             }
         }
         let scale: Vec<f64> = self
@@ -396,27 +387,71 @@ fn union_pattern(
     )
 }
 
-/// Position in `union` of every stored entry of `sub`, in storage order.
-fn entry_map(
-    sub: SymbolicSparseColMatRef<'_, usize>,
-    union: SymbolicSparseColMatRef<'_, usize>,
-) -> Vec<usize> {
-    let mut map = vec![0; sub.col_ptr()[sub.ncols()]];
-    for j in 0..sub.ncols() {
-        let urows = union.row_idx_of_col_raw(j);
-        let ustart = union.col_range(j).start;
-        let rows = sub.row_idx_of_col_raw(j);
-        if rows == urows {
-            for (k, pos) in sub.col_range(j).enumerate() {
-                map[pos] = ustart + k;
-            }
-            continue;
+/// Where the stored entries of K (or M) go in the union pattern.
+#[derive(Debug)]
+enum Embedding {
+    /// Stored exactly as the union pattern (same columns, no gaps): entry p
+    /// is union entry p. The assembly's K and M both are; nothing is copied.
+    Union,
+    /// Its own pattern (kept to check later matrices) and the union position
+    /// of each stored entry.
+    Own {
+        pattern: SymbolicSparseColMat<usize>,
+        map: Vec<usize>,
+    },
+}
+
+impl Embedding {
+    fn new(
+        sub: SymbolicSparseColMatRef<'_, usize>,
+        union: SymbolicSparseColMatRef<'_, usize>,
+    ) -> Result<Self, ModalError> {
+        if stored_as(sub, union) {
+            return Ok(Embedding::Union);
         }
-        for (pos, &i) in sub.col_range(j).zip(rows) {
-            map[pos] = ustart + urows.binary_search(&i).unwrap_or_default();
+        let mut map = vec![0; sub.col_ptr()[sub.ncols()]];
+        for j in 0..sub.ncols() {
+            let urows = union.row_idx_of_col_raw(j);
+            let ustart = union.col_range(j).start;
+            for (pos, &i) in sub.col_range(j).zip(sub.row_idx_of_col_raw(j)) {
+                map[pos] = ustart + urows.binary_search(&i).unwrap_or_default();
+            }
+        }
+        let pattern = sub
+            .to_owned()
+            .map_err(|e| ModalError::Ordering(format!("{e:?}")))?;
+        Ok(Embedding::Own { pattern, map })
+    }
+
+    /// Whether `sub` has the pattern this embedding was made for.
+    fn matches(
+        &self,
+        sub: SymbolicSparseColMatRef<'_, usize>,
+        union: SymbolicSparseColMatRef<'_, usize>,
+    ) -> bool {
+        match self {
+            Embedding::Union => stored_as(sub, union),
+            Embedding::Own { pattern, .. } => same_pattern(sub, pattern.as_ref()),
         }
     }
-    map
+
+    /// Union position of stored entry `pos`.
+    #[inline]
+    fn position(&self, pos: usize) -> usize {
+        match self {
+            Embedding::Union => pos,
+            Embedding::Own { map, .. } => map[pos],
+        }
+    }
+}
+
+/// Whether `a` is stored exactly as `b`: same column pointers, no gaps, same rows.
+fn stored_as(a: SymbolicSparseColMatRef<'_, usize>, b: SymbolicSparseColMatRef<'_, usize>) -> bool {
+    a.nrows() == b.nrows()
+        && a.col_nnz().is_none()
+        && b.col_nnz().is_none()
+        && a.col_ptr() == b.col_ptr()
+        && a.row_idx() == b.row_idx()
 }
 
 fn same_pattern(

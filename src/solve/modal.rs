@@ -202,10 +202,11 @@ enum Engine<'a> {
 }
 
 /// K and M without their stored zeros, for the products (the
-/// factorizations need the patterns the symbolic analysis was made for).
+/// factorizations need the patterns the symbolic analysis was made for);
+/// `None` where the matrix itself serves (see [`without_zeros`]).
 struct Pencil {
-    k: SparseColMat<usize, f64>,
-    m: SparseColMat<usize, f64>,
+    k: Option<SparseColMat<usize, f64>>,
+    m: Option<SparseColMat<usize, f64>>,
 }
 
 struct Solver<'a> {
@@ -220,6 +221,19 @@ struct Solver<'a> {
 }
 
 impl<'a> Solver<'a> {
+    /// K and M for products.
+    fn products(
+        &self,
+    ) -> (
+        SparseColMatRef<'a, usize, f64>,
+        SparseColMatRef<'a, usize, f64>,
+    ) {
+        let pick = |pruned: &'a Option<SparseColMat<usize, f64>>, a| {
+            pruned.as_ref().map_or(a, |p| p.as_ref())
+        };
+        (pick(&self.nonzero.k, self.k), pick(&self.nonzero.m, self.m))
+    }
+
     fn new(
         pencil: &'a SymbolicPencil,
         k: SparseColMatRef<'a, usize, f64>,
@@ -416,7 +430,7 @@ impl<'a> Solver<'a> {
 
         let t_iter = Instant::now();
         let mass = Mass {
-            m: self.nonzero.m.as_ref(),
+            m: self.products().1,
             par: opts.par,
         };
         let mut engine = if self.stats.dense {
@@ -508,7 +522,7 @@ impl<'a> Solver<'a> {
 
             self.report(ModalPhase::Verification, 0, want);
             let t_ver = Instant::now();
-            let (nk, nm) = (self.nonzero.k.as_ref(), self.nonzero.m.as_ref());
+            let (nk, nm) = self.products();
             let (factor, candidates) = match &engine {
                 Engine::Dense((x, f)) => (f, x.as_ref()),
                 Engine::Lanczos(l) => (l.factor(), l.locked().0),
