@@ -245,7 +245,10 @@ impl<'a> BlockLanczos<'a> {
     fn expand(&mut self) {
         let pc = self.next.ncols();
         let j = self.dim;
-        self.ensure_storage(j + pc);
+        debug_assert!(
+            self.basis.ncols() >= j + pc,
+            "converge reserves the capacity"
+        );
         self.basis.get_mut(.., j..j + pc).copy_from(&self.next);
         self.basis_mass
             .get_mut(.., j..j + pc)
