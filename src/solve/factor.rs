@@ -178,6 +178,21 @@ impl SymbolicPencil {
         shift: f64,
         par: Par,
     ) -> Result<ShiftedFactor<'_>, ModalError> {
+        self.factor_into(k, m, shift, par, Vec::new())
+    }
+
+    /// [`Self::factor`] writing the factor into `buffer`, typically the
+    /// values of a factor no longer needed ([`ShiftedFactor::into_values`]):
+    /// memory the process has already touched costs no page faults, and the
+    /// two factors are never alive together.
+    pub(crate) fn factor_into(
+        &self,
+        k: SparseColMatRef<'_, usize, f64>,
+        m: SparseColMatRef<'_, usize, f64>,
+        shift: f64,
+        par: Par,
+        buffer: Vec<f64>,
+    ) -> Result<ShiftedFactor<'_>, ModalError> {
         let n = self.n();
         let mut c = vec![0.0f64; self.pattern.compute_nnz()];
         // iterate by column ranges: faer allows gaps between columns (col_nnz)
@@ -209,7 +224,9 @@ impl SymbolicPencil {
             }
         }
         let matrix = SparseColMatRef::new(self.pattern.as_ref(), &c);
-        let mut values = vec![0.0f64; self.symbolic.len_val()];
+        let mut values = buffer;
+        values.clear();
+        values.resize(self.symbolic.len_val(), 0.0);
         let mut mem = MemBuffer::new(
             self.symbolic
                 .factorize_numeric_ldlt_scratch::<f64>(par, Default::default()),
@@ -269,6 +286,11 @@ impl ShiftedFactor<'_> {
     /// The shift σ.
     pub fn shift(&self) -> f64 {
         self.shift
+    }
+
+    /// The factor's storage, for [`SymbolicPencil::factor_into`].
+    pub fn into_values(self) -> Vec<f64> {
+        self.values
     }
 
     /// Number of negative pivots = number of eigenvalues below σ.

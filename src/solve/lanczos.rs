@@ -51,16 +51,32 @@ pub(crate) enum Stop {
 /// Counts and applies `A = (K − σM)⁻¹M`.
 #[derive(Debug)]
 pub(crate) struct ShiftInvert<'a> {
-    pub factor: ShiftedFactor<'a>,
-    pub mass: Mass<'a>,
-    pub applications: usize,
+    /// `None` between [`BlockLanczos::release_operator`] and
+    /// [`BlockLanczos::fresh_start_with`].
+    factor: Option<ShiftedFactor<'a>>,
+    mass: Mass<'a>,
+    applications: usize,
 }
 
-impl ShiftInvert<'_> {
+impl<'a> ShiftInvert<'a> {
+    pub fn new(factor: ShiftedFactor<'a>, mass: Mass<'a>) -> Self {
+        Self {
+            factor: Some(factor),
+            mass,
+            applications: 0,
+        }
+    }
+
+    fn factor(&self) -> &ShiftedFactor<'a> {
+        self.factor
+            .as_ref()
+            .expect("the driver installs an operator before iterating")
+    }
+
     /// `(K − σM)⁻¹ mx` for a block `mx = Mx`.
     fn solve(&mut self, mx: MatRef<'_, f64>) -> Mat<f64> {
         let mut w = mx.to_owned();
-        self.factor.solve_in_place(w.as_mut(), self.mass.par);
+        self.factor().solve_in_place(w.as_mut(), self.mass.par);
         self.applications += w.ncols();
         w
     }
@@ -151,7 +167,35 @@ impl<'a> BlockLanczos<'a> {
 
     /// The current operator factorization.
     pub fn factor(&self) -> &ShiftedFactor<'a> {
-        &self.op.factor
+        self.op.factor()
+    }
+
+    /// Gives up the operator factorization and the basis storage, the
+    /// largest allocations of the iteration, so that the driver's Sturm
+    /// count can factor into the same memory; the locked modes stay. Only
+    /// [`Self::fresh_start_with`] resumes the iteration.
+    pub fn release_operator(&mut self) -> ShiftedFactor<'a> {
+        let n = self.n();
+        self.dim = 0;
+        self.basis = Mat::zeros(n, 0);
+        self.basis_mass = Mat::zeros(n, 0);
+        self.t = Mat::zeros(0, 0);
+        self.op
+            .factor
+            .take()
+            .expect("the operator is released once per Sturm count")
+    }
+
+    /// Whether the operator is installed (not released).
+    pub fn has_operator(&self) -> bool {
+        self.op.factor.is_some()
+    }
+
+    /// Installs `factor` as the operator (at the shift of the one
+    /// released) and restarts as [`Self::fresh_start`] does.
+    pub fn fresh_start_with(&mut self, factor: ShiftedFactor<'a>) {
+        self.op.factor = Some(factor);
+        self.fresh_start();
     }
 
     /// Locked modes: purified vectors (M-normalised to first order) and θ.
@@ -465,7 +509,7 @@ impl<'a> BlockLanczos<'a> {
                 let lock: Vec<usize> = (0..split).collect();
                 let next: Vec<usize> = (split..k).take(self.block).collect();
                 self.lock_and_compress(&ritz, &lock, &next);
-                let sigma = self.op.factor.shift();
+                let sigma = self.op.factor().shift();
                 if let Some(factor) =
                     reshift(sigma + 1.0 / ritz.theta[split]).map_err(Stop::Failed)?
                 {
@@ -473,7 +517,7 @@ impl<'a> BlockLanczos<'a> {
                     for t in &mut self.locked_theta {
                         *t = 1.0 / (sigma + 1.0 / *t - new_sigma);
                     }
-                    self.op.factor = factor;
+                    self.op.factor = Some(factor);
                 }
                 let start = self.basis.get(.., ..self.dim).to_owned();
                 self.dim = 0;

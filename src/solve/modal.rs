@@ -300,6 +300,16 @@ impl<'a> Solver<'a> {
     }
 
     fn factor(&mut self, shift: f64, sturm: bool) -> Result<ShiftedFactor<'a>, ModalError> {
+        self.factor_into(shift, sturm, Vec::new())
+    }
+
+    /// [`Self::factor`] into the storage of a factor no longer needed.
+    fn factor_into(
+        &mut self,
+        shift: f64,
+        sturm: bool,
+        buffer: Vec<f64>,
+    ) -> Result<ShiftedFactor<'a>, ModalError> {
         self.report(
             if sturm {
                 ModalPhase::Sturm
@@ -310,7 +320,9 @@ impl<'a> Solver<'a> {
             0,
         );
         let t = Instant::now();
-        let f = self.pencil.factor(self.k, self.m, shift, self.opts.par);
+        let f = self
+            .pencil
+            .factor_into(self.k, self.m, shift, self.opts.par, buffer);
         self.stats.factorizations += 1;
         let dt = t.elapsed().as_secs_f64();
         if sturm {
@@ -358,11 +370,22 @@ impl<'a> Solver<'a> {
         shift: f64,
         cut: bool,
     ) -> Result<(usize, ShiftedFactor<'a>), ModalError> {
+        self.sturm_count_into(shift, cut, Vec::new())
+    }
+
+    /// [`Self::sturm_count`] factoring into `buffer`
+    /// ([`SymbolicPencil::factor_into`]).
+    fn sturm_count_into(
+        &mut self,
+        shift: f64,
+        cut: bool,
+        mut buffer: Vec<f64>,
+    ) -> Result<(usize, ShiftedFactor<'a>), ModalError> {
         let step = 1e-9 * shift.abs().max(1e-12 * self.rho);
         let mut last = None;
         for attempt in 0..4 {
             let s = shift + step * attempt as f64;
-            match self.factor(s, cut) {
+            match self.factor_into(s, cut, std::mem::take(&mut buffer)) {
                 Ok(f) if f.min_abs_pivot().0.abs() > self.opts.pivot_tolerance => {
                     return Ok((f.negative_pivots(), f))
                 }
@@ -373,6 +396,7 @@ impl<'a> Solver<'a> {
                         shift: s,
                         pivot,
                     });
+                    buffer = f.into_values();
                 }
                 Err(e) => last = Some(e),
             }
@@ -451,13 +475,8 @@ impl<'a> Solver<'a> {
                 _ => Engine::Dense((x, operator)),
             }
         } else {
-            let op = ShiftInvert {
-                factor: operator,
-                mass,
-                applications: 0,
-            };
             Engine::Lanczos(Box::new(BlockLanczos::new(
-                op,
+                ShiftInvert::new(operator, mass),
                 opts.block_size,
                 opts.tolerance,
             )))
@@ -547,7 +566,7 @@ impl<'a> Solver<'a> {
                         // fewer finite modes than asked for: verify what exists
                         let top = eligible.last().map_or(0.0, |&i| modes.lambda[i]);
                         let cut = top + ct * top.abs() + ct * 1e-6 * self.rho;
-                        (cut, self.sturm_count(cut, true)?.0)
+                        (cut, self.cut_count(cut, &mut engine)?)
                     } else {
                         want += c - eligible.len();
                         continue;
@@ -555,7 +574,7 @@ impl<'a> Solver<'a> {
                 } else {
                     let top = modes.lambda[eligible[c - 1]];
                     let cut = top + ct * top.abs() + ct * 1e-6 * self.rho;
-                    (cut, self.sturm_count(cut, true)?.0)
+                    (cut, self.cut_count(cut, &mut engine)?)
                 }
             } else {
                 let (c, h) = upper.expect("range without count has an upper bound");
@@ -591,7 +610,11 @@ impl<'a> Solver<'a> {
             // the block size): deflated restart from a new random block
             if let Engine::Lanczos(l) = &mut engine {
                 want = l.locked().1.len() + (expected - found);
-                l.fresh_start();
+                if l.has_operator() {
+                    l.fresh_start();
+                } else {
+                    l.fresh_start_with(self.factor(self.stats.shift, false)?);
+                }
             }
         }
         Err(ModalError::SturmMismatch {
@@ -599,6 +622,18 @@ impl<'a> Solver<'a> {
             expected: want,
             found: 0,
         })
+    }
+
+    /// The Sturm count at the cut above the returned modes. The Lanczos
+    /// iteration releases its operator first and the count factors into
+    /// that memory: peak memory holds one factor, not two (the rare deflated
+    /// restart after a mismatch refactors the operator).
+    fn cut_count(&mut self, cut: f64, engine: &mut Engine<'a>) -> Result<usize, ModalError> {
+        let buffer = match engine {
+            Engine::Lanczos(l) => l.release_operator().into_values(),
+            Engine::Dense(_) => Vec::new(),
+        };
+        Ok(self.sturm_count_into(cut, true, buffer)?.0)
     }
 
     fn finish(
