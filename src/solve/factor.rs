@@ -34,7 +34,7 @@ use faer::{Conj, MatMut, Par, Side};
 
 use super::error::ModalError;
 use super::options::OrderingChoice;
-use super::ordering::{metis_nested_dissection, OrderingKind};
+use super::ordering::{OrderingKind, PointGraph};
 use super::supernodal_solve::solve_scaled;
 
 /// Symbolic analysis of the pencil `(K, M)`, reusable for any shift and for
@@ -90,19 +90,20 @@ impl SymbolicPencil {
             supernodal_flop_ratio_threshold: supernodal,
             ..Default::default()
         };
-        let analyse = |ord: SymmetricOrdering<'_, usize>| {
-            factorize_symbolic_cholesky(pattern.as_ref(), Side::Lower, ord, params)
-                .map_err(|e| ModalError::Ordering(format!("{e:?}")))
-        };
         let use_metis = match ordering {
             OrderingChoice::Amd => false,
             OrderingChoice::Metis => true,
             OrderingChoice::Auto => n >= metis_min_dofs,
         };
+        let analyse = |ord: SymmetricOrdering<'_, usize>| {
+            factorize_symbolic_cholesky(pattern.as_ref(), Side::Lower, ord, params)
+                .map_err(|e| ModalError::Ordering(format!("{e:?}")))
+        };
         let (symbolic, kind) = if use_metis {
-            let (fwd, inv) = metis_nested_dissection(pattern.as_ref())?;
-            let perm = PermRef::new_checked(&fwd, &inv, n);
-            let metis = analyse(SymmetricOrdering::Custom(perm))?;
+            let (fwd, inv) = PointGraph::new(pattern.as_ref()).metis()?;
+            let metis = analyse(SymmetricOrdering::Custom(PermRef::new_checked(
+                &fwd, &inv, n,
+            )))?;
             if ordering == OrderingChoice::Auto {
                 let amd = analyse(SymmetricOrdering::Amd)?;
                 if amd.len_val() < metis.len_val() {
