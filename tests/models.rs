@@ -21,6 +21,22 @@ fn path(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
 }
 
+/// `boomdyn generate SPEC -o DECK`, which must succeed.
+fn generate(spec: &Path, deck: &Path) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_boomdyn"))
+        .arg("generate")
+        .arg(spec)
+        .arg("-o")
+        .arg(deck)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
 const RIG4: &str = "models/rig4/rig4.bdf";
 const CPT56: &str = "models/cpt56/cpt56.bdf";
 
@@ -367,24 +383,82 @@ fn the_command_line_checks_the_decks_and_generates_deck_and_boom_toml() {
     }
     let dir = tempfile::tempdir().unwrap();
     let deck = dir.path().join("rig4.bdf");
-    let out = Command::new(bin)
-        .args([
-            "generate",
-            &path("models/rig4/spec.toml").display().to_string(),
-            "-o",
-        ])
-        .arg(&deck)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    generate(&path("models/rig4/spec.toml"), &deck);
     let read = |p: &Path| std::fs::read_to_string(p).unwrap();
     assert_eq!(read(&deck), read(&path(RIG4)));
     assert_eq!(
         read(&dir.path().join("boom.toml")),
         read(&path("models/rig4/boom.toml"))
     );
+}
+
+/// A generated six-bar joint: the rig with boom 1 driven through a link and a rocker (the
+/// kinematics fixture's linkage at 0.4 scale). Every pin stays closed in every posture — the
+/// hinge, F (link on the base), I (link–rocker) and G (rocker on the boom) — the cylinder's
+/// nodes are as far apart as the linkage's stroke, and the pinned rocker and link leave no
+/// mechanism.
+#[test]
+fn generated_six_bar_joints_keep_their_pins_closed_and_drive_the_boom() {
+    use boomdyn::model::Components;
+    let rig = std::fs::read_to_string(path("models/rig4/spec.toml")).unwrap();
+    let direct = "cylinder = { base = [0.0436, -0.4981], head = [0.6578, -0.2394],";
+    assert!(rig.contains(direct));
+    let spec = rig
+        .replace(
+            direct,
+            "cylinder = { base = [-0.8, -0.2], head = [0.12, -0.36], six_bar = { \
+             link_pivot = [-0.12, -0.16], rocker_pivot = [0.24, -0.12], pin = [0.04, -0.28], \
+             section = [0.03, 0.05] },",
+        )
+        .replacen("max_deg = 80.0", "max_deg = 25.0", 1);
+    let spec = spec[..spec.find("# Table 3").unwrap()].to_string()
+        + "[truck.postures.level]\nabsolute = [0.0, 0.0, 0.0, 0.0]\n\
+           [truck.postures.raised]\nabsolute = [20.0, 10.0, -10.0, -30.0]\n\
+           [truck.postures.lowered]\nabsolute = [-5.0, -20.0, -40.0, -60.0]\n";
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("spec.toml"), spec).unwrap();
+    generate(&dir.path().join("spec.toml"), &dir.path().join("six.bdf"));
+    let deck = dir.path().join("six.bdf").display().to_string();
+    let (reference, kin) = load(&deck);
+    assert_eq!(kin.linkage_bodies(0).len(), 2, "link and rocker bodies");
+    let pins: Vec<[u32; 2]> = reference
+        .rigids
+        .iter()
+        .filter_map(|e| match &e.kind {
+            ElementKind::Rbe2 { gn, cm, gm, .. } if *cm == Components(0b1_1111) => {
+                Some([*gn, gm[0]])
+            }
+            _ => None,
+        })
+        .collect();
+    assert_eq!(
+        pins.len(),
+        4 + 3,
+        "a hinge per boom and the six-bar's F, I, G"
+    );
+    let cylinder = reference
+        .elements
+        .iter()
+        .find_map(|e| match &e.kind {
+            ElementKind::Bush(b) if e.id == 1_990_000_000 => Some([b.ga, b.gb.unwrap()]),
+            _ => None,
+        })
+        .expect("cylinder 1");
+    for name in ["level", "raised", "lowered"] {
+        let (mut model, mut kin) = load(&deck);
+        let p = kin.named(name).unwrap();
+        kin.set_posture(&mut model, &p).unwrap();
+        let at = |n: u32| model.nodes.get(n).unwrap().position;
+        for [a, b] in &pins {
+            assert!((at(*a) - at(*b)).norm() < 1e-9, "{name}: pin {a}–{b} open");
+        }
+        let length = (at(cylinder[0]) - at(cylinder[1])).norm();
+        let stroke = kin.strokes()[0].unwrap();
+        assert!(
+            (length - stroke).abs() < 1e-9,
+            "{name}: {length} m vs stroke {stroke} m"
+        );
+        let f1 = modes(&model, 1).frequencies_hz[0];
+        assert!(f1 > 0.3, "{name}: first frequency {f1} Hz");
+    }
 }

@@ -6,9 +6,11 @@
 //! horizontal along +x from the boom-1 hinge, collinear (θ = 0 at every joint), in the x–z plane,
 //! pins along y. Boom j is body j of the joint chain base → boom 1 → … → boom N; its pin is an
 //! RBE2 CM 12345 from the parent's end anchor to the child's root anchor, whose CD system has
-//! axis 3 along the pin. Each cylinder is a `direct` linkage: a CBUSH from its base D (parent) to
-//! its head H (child) with the oil-column stiffness at the reference stroke, and its barrel, rod
-//! and oil as two CONM2 halves at D and H.
+//! axis 3 along the pin. Each cylinder is a CBUSH from its base D (parent) to its head H with the
+//! oil-column stiffness at the reference stroke, and its barrel, rod and oil as two CONM2 halves
+//! at D and H. In a `direct` linkage H is on the child; in a `six_bar` one H is on a rocker
+//! G–I–H pinned to the child at G and driven by a link F–I pinned to the parent at F, each of
+//! them a body of its own.
 
 use super::assembly::{side_vector, Assembly, CYLINDER_BASE, LUG_MATERIAL, LUG_PROPERTY};
 use super::section::{mesh_box, BoxPart, BoxShape, Plates};
@@ -94,6 +96,24 @@ pub struct CylinderDesign {
     /// Stroke kept beyond the joint range at each end (m).
     #[serde(default = "default_margin")]
     pub margin: f64,
+    /// A six-bar linkage instead of the direct one: the cylinder head H (`head`) is then on the
+    /// rocker.
+    pub six_bar: Option<SixBarDesign>,
+}
+
+/// The link F–I and the rocker G–I–H of a six-bar linkage (papers/000 Fig. 2), all points
+/// relative to the hinge, `[x, z]`, in the reference configuration (every boom along +x).
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SixBarDesign {
+    /// Link pivot F, on the parent.
+    pub link_pivot: [f64; 2],
+    /// Rocker pivot G, on this boom.
+    pub rocker_pivot: [f64; 2],
+    /// Link–rocker pin I.
+    pub pin: [f64; 2],
+    /// Solid steel section `[width, height]` of the link and the rocker's arms (m).
+    pub section: [f64; 2],
 }
 
 /// A plated part from `from` to `to` (basic coordinates).
@@ -194,6 +214,8 @@ const PIPE_MATERIAL: u32 = 3;
 pub const PIPE_PROPERTY: u32 = 5;
 const SLEEVE_PROPERTY: u32 = 6;
 const PAD_PROPERTY: u32 = 7;
+/// Six-bar link and rocker PBAR ids: `LINK_PROPERTY + joint`.
+const LINK_PROPERTY: u32 = 8000;
 /// Cylinder PBUSH ids: `CYLINDER_PROPERTY + joint`.
 const CYLINDER_PROPERTY: u32 = 9000;
 /// PSHELL ids of part k: `PART_PROPERTY + 3k + {0 top, 1 bottom, 2 webs}`.
@@ -204,7 +226,9 @@ struct JointOut {
     name: String,
     parent: String,
     hinge: [u32; 2],
-    points: [Vector2<f64>; 3],
+    points: LinkagePoints,
+    /// Link and rocker body names of a six-bar.
+    six_bar_bodies: Option<[String; 2]>,
     cylinder: Cylinder,
     min_deg: f64,
     max_deg: f64,
@@ -607,29 +631,35 @@ impl Builder<'_> {
         e: Vector3<f64>,
     ) -> Result<JointOut, String> {
         let c = &boom.cylinder;
-        let d = e + Vector3::new(c.base[0], 0.0, c.base[1]);
-        let h = e + Vector3::new(c.head[0], 0.0, c.head[1]);
+        let at = |p: [f64; 2]| e + Vector3::new(p[0], 0.0, p[1]);
+        let (d, h) = (at(c.base), at(c.head));
         let (pname, pbody, ppart) = parent;
-        let (p_pin, p_base) = match ppart {
-            Some(pp) => (
-                pp.attach(&mut self.asm, *pbody, e)?,
-                pp.attach(&mut self.asm, *pbody, d)?,
-            ),
+        let link_pivot = c.six_bar.as_ref().map(|sb| at(sb.link_pivot));
+        let on_parent: Vec<Vector3<f64>> = [e, d].into_iter().chain(link_pivot).collect();
+        let grids = match ppart {
+            Some(pp) => on_parent
+                .iter()
+                .map(|&q| pp.attach(&mut self.asm, *pbody, q))
+                .collect::<Result<Vec<_>, _>>()?,
             None => {
-                // The rigid base: the pin and the cylinder base on one clamped bar.
+                // The rigid base: the pin, the cylinder base (and the link pivot) on clamped bars.
                 let pin = self.asm.node(e);
-                let base = self.asm.node(d);
-                self.asm.bar(*pbody, LUG_PROPERTY, pin, base)?;
+                let mut grids = vec![pin];
+                for &q in &on_parent[1..] {
+                    let g = self.asm.node(q);
+                    self.asm.bar(*pbody, LUG_PROPERTY, pin, g)?;
+                    grids.push(g);
+                }
                 self.asm.model.spcs.push(SpcCard::Spc1 {
                     sid: 1,
                     components: Components::ALL,
-                    nodes: vec![pin, base],
+                    nodes: grids.clone(),
                 });
-                (pin, base)
+                grids
             }
         };
+        let (p_pin, p_base) = (grids[0], grids[1]);
         let c_pin = part.attach(&mut self.asm, body, e)?;
-        let head = part.attach(&mut self.asm, body, h)?;
         // Pin frame: axis 3 along the pin (y), axis 1 along the booms.
         let cid = j as u32 + 1;
         self.asm
@@ -647,25 +677,76 @@ impl Builder<'_> {
                 frame: None,
             })
             .map_err(|_| "duplicate pin frame")?;
-        if let Some(n) = self.asm.model.nodes.get_mut(c_pin) {
-            n.cd = cid;
-        }
-        self.asm.rigid(p_pin, Components(0b1_1111), vec![c_pin]);
-        // The linkage and the cylinder that fits the joint's range.
         let xz = |p: Vector3<f64>| Vector2::new(p.x, p.z);
-        let points = [xz(e), xz(d), xz(h)];
+        let (head, points, six_bar_bodies) = match &c.six_bar {
+            None => (
+                part.attach(&mut self.asm, body, h)?,
+                LinkagePoints::Direct {
+                    e: xz(e),
+                    d: xz(d),
+                    h: xz(h),
+                },
+                None,
+            ),
+            Some(sb) => {
+                let (f, g, i) = (grids[2], at(sb.rocker_pivot), at(sb.pin));
+                let f_at = self.asm.position(f);
+                let names = [
+                    format!("{}_link", boom.name),
+                    format!("{}_rocker", boom.name),
+                ];
+                let link = self.asm.body(&names[0])?;
+                let rocker = self.asm.body(&names[1])?;
+                let pid = LINK_PROPERTY + j as u32;
+                let [w, t] = sb.section;
+                positive("six_bar.section width", w)?;
+                positive("six_bar.section height", t)?;
+                self.property(
+                    pid,
+                    PropertyKind::Bar(Pbar {
+                        mid: STEEL,
+                        area: w * t,
+                        i1: w * t.powi(3) / 12.0,
+                        i2: t * w.powi(3) / 12.0,
+                        j: w * t * (w * w + t * t) / 12.0,
+                        ..Default::default()
+                    }),
+                );
+                // The link F–I and the rigid rocker triangle G–I–H, pinned at F (parent), G
+                // (this boom) and I (to each other).
+                let [f_link, i_link, g_rocker, i_rocker, h_rocker] =
+                    [f_at, i, g, i, h].map(|q| self.asm.node(q));
+                self.asm.bar(link, pid, f_link, i_link)?;
+                for (a, b) in [
+                    (g_rocker, i_rocker),
+                    (i_rocker, h_rocker),
+                    (h_rocker, g_rocker),
+                ] {
+                    self.asm.bar(rocker, pid, a, b)?;
+                }
+                let g_boom = part.attach(&mut self.asm, body, g)?;
+                self.pin(cid, f, f_link);
+                self.pin(cid, i_link, i_rocker);
+                self.pin(cid, g_boom, g_rocker);
+                (
+                    h_rocker,
+                    LinkagePoints::SixBar {
+                        e: xz(e),
+                        d: xz(d),
+                        f: xz(f_at),
+                        g: xz(g),
+                        i: xz(i),
+                        h: xz(h),
+                    },
+                    Some(names),
+                )
+            }
+        };
+        self.pin(cid, p_pin, c_pin);
+        // The linkage and the cylinder that fits the joint's range.
         let (min, max) = (boom.min_deg.to_radians(), boom.max_deg.to_radians());
-        let linkage = Linkage::new(
-            boom.name.clone(),
-            LinkagePoints::Direct {
-                e: points[0],
-                d: points[1],
-                h: points[2],
-            },
-            min,
-            max,
-        )
-        .map_err(|e| format!("cylinder: {e}"))?;
+        let linkage = Linkage::new(boom.name.clone(), points.clone(), min, max)
+            .map_err(|e| format!("cylinder: {e}"))?;
         let ends = [
             linkage.stroke(min).map_err(|e| e.to_string())?,
             linkage.stroke(max).map_err(|e| e.to_string())?,
@@ -722,10 +803,21 @@ impl Builder<'_> {
             parent: pname.clone(),
             hinge: [p_pin, c_pin],
             points,
+            six_bar_bodies,
             cylinder,
             min_deg: boom.min_deg,
             max_deg: boom.max_deg,
         })
+    }
+
+    /// A revolute pin: `dependent` follows `independent` in every component but the rotation
+    /// about the pin, axis 3 of its CD system `cid`.
+    fn pin(&mut self, cid: u32, independent: u32, dependent: u32) {
+        if let Some(n) = self.asm.model.nodes.get_mut(dependent) {
+            n.cd = cid;
+        }
+        self.asm
+            .rigid(independent, Components(0b1_1111), vec![dependent]);
     }
 
     /// The pipe along a boom's top plate, from 0.5 m after the root to 0.3 m before the tip.
@@ -831,11 +923,31 @@ impl Builder<'_> {
         }
         for (j, o) in joints.iter().enumerate() {
             let c = &o.cylinder;
+            let linkage = match &o.points {
+                LinkagePoints::Direct { e, d, h } => format!(
+                    "kind = \"direct\", E = {}, D = {}, H = {}",
+                    p2(*e),
+                    p2(*d),
+                    p2(*h)
+                ),
+                LinkagePoints::SixBar { e, d, f, g, i, h } => format!(
+                    "kind = \"six_bar\", E = {}, D = {}, F = {}, G = {}, I = {}, H = {}",
+                    p2(*e),
+                    p2(*d),
+                    p2(*f),
+                    p2(*g),
+                    p2(*i),
+                    p2(*h)
+                ),
+            };
+            let bodies = o.six_bar_bodies.as_ref().map_or(String::new(), |[l, r]| {
+                format!("link_body = \"{l}\"\nrocker_body = \"{r}\"\n")
+            });
             let _ = write!(
                 t,
                 "\n[[joints]]\nname = \"{}\"\nparent = \"{}\"\nchild = \"{}\"\nhinge = [{}, {}]\n\
                  axis = [0.0, 1.0, 0.0]\n\
-                 linkage = {{ kind = \"direct\", E = {}, D = {}, H = {} }}\n\
+                 linkage = {{ {linkage} }}\n{bodies}\
                  cylinder = {{ element = {}, bore = {}, rod = {}, retracted_length = {}, stroke = {}, \
                  bulk_modulus = {}, dead_volume_cap = {}, dead_volume_rod = {}, rod_modulus = {} }}\n\
                  min_deg = {}\nmax_deg = {}\n",
@@ -844,9 +956,6 @@ impl Builder<'_> {
                 o.name,
                 o.hinge[0],
                 o.hinge[1],
-                p2(o.points[0]),
-                p2(o.points[1]),
-                p2(o.points[2]),
                 CYLINDER_BASE + j as u32,
                 f(c.bore),
                 f(c.rod),
