@@ -33,11 +33,29 @@ pub struct Assembled {
     pub dropped_mass: f64,
 }
 
-/// An element mapped onto reduced unknowns: Tᵀ K T and Tᵀ M T over `unknowns` (sorted).
+/// An element mapped onto reduced unknowns: Tᵀ K T and Tᵀ M T over `unknowns` (sorted), as
+/// their lower triangles ([`PackedLower`]): every element is held until the pattern is known,
+/// and half the storage is half the memory (and the page faults) of a million-element assembly.
 struct Reduced {
     unknowns: Vec<usize>,
-    k: Option<DMatrix<f64>>,
-    m: DMatrix<f64>,
+    k: Option<PackedLower>,
+    m: PackedLower,
+}
+
+/// The lower triangle of a symmetric matrix, column by column: (b, b), (b + 1, b), …, (n − 1, b).
+/// Element matrices are symmetric; keeping one triangle also makes the assembled K and M exactly
+/// symmetric.
+struct PackedLower(Vec<f64>);
+
+impl PackedLower {
+    fn new(a: &DMatrix<f64>) -> Self {
+        let n = a.nrows();
+        let mut v = Vec::with_capacity(n * (n + 1) / 2);
+        for b in 0..n {
+            v.extend((b..n).map(|r| a[(r, b)]));
+        }
+        Self(v)
+    }
 }
 
 /// Tₑ for an element: row i (element component) → free unknowns with coefficients.
@@ -116,7 +134,11 @@ fn reduce(dofs: &DofMap, c: Contribution, wtmass: f64) -> Result<Reduced, Assemb
             )
         }
     };
-    Ok(Reduced { unknowns, k, m })
+    Ok(Reduced {
+        unknowns,
+        k: k.as_ref().map(PackedLower::new),
+        m: PackedLower::new(&m),
+    })
 }
 
 /// Sorted neighbour points of every point (itself included) and the column layout.
@@ -224,13 +246,20 @@ pub fn assemble(model: &Model, options: &AssemblyOptions) -> Result<Assembled, A
     let mut kv = vec![0.0; nnz];
     let mut mv = vec![0.0; nnz];
     for r in &reduced {
+        let mut packed = 0;
         for (b, &j) in r.unknowns.iter().enumerate() {
-            for (a, &i) in r.unknowns.iter().enumerate() {
+            for &i in &r.unknowns[b..] {
+                let k = r.k.as_ref().map_or(0.0, |k| k.0[packed]);
+                let m = r.m.0[packed];
+                packed += 1;
                 let pos = pattern.position(&dofs, i, j);
-                if let Some(k) = &r.k {
-                    kv[pos] += k[(a, b)];
+                kv[pos] += k;
+                mv[pos] += m;
+                if i != j {
+                    let mirror = pattern.position(&dofs, j, i);
+                    kv[mirror] += k;
+                    mv[mirror] += m;
                 }
-                mv[pos] += r.m[(a, b)];
             }
         }
     }
