@@ -689,8 +689,9 @@ impl Builder<'_> {
                 None,
             ),
             Some(sb) => {
-                let (f, g, i) = (grids[2], at(sb.rocker_pivot), at(sb.pin));
-                let f_at = self.asm.position(f);
+                // grids[2] is the parent's grid at the link pivot (`on_parent`)
+                let (f_parent, f, g, i) =
+                    (grids[2], at(sb.link_pivot), at(sb.rocker_pivot), at(sb.pin));
                 let names = [
                     format!("{}_link", boom.name),
                     format!("{}_rocker", boom.name),
@@ -715,7 +716,7 @@ impl Builder<'_> {
                 // The link F–I and the rigid rocker triangle G–I–H, pinned at F (parent), G
                 // (this boom) and I (to each other).
                 let [f_link, i_link, g_rocker, i_rocker, h_rocker] =
-                    [f_at, i, g, i, h].map(|q| self.asm.node(q));
+                    [f, i, g, i, h].map(|q| self.asm.node(q));
                 self.asm.bar(link, pid, f_link, i_link)?;
                 for (a, b) in [
                     (g_rocker, i_rocker),
@@ -725,7 +726,7 @@ impl Builder<'_> {
                     self.asm.bar(rocker, pid, a, b)?;
                 }
                 let g_boom = part.attach(&mut self.asm, body, g)?;
-                self.pin(cid, f, f_link);
+                self.pin(cid, f_parent, f_link);
                 self.pin(cid, i_link, i_rocker);
                 self.pin(cid, g_boom, g_rocker);
                 (
@@ -733,7 +734,7 @@ impl Builder<'_> {
                     LinkagePoints::SixBar {
                         e: xz(e),
                         d: xz(d),
-                        f: xz(f_at),
+                        f: xz(f),
                         g: xz(g),
                         i: xz(i),
                         h: xz(h),
