@@ -14,7 +14,7 @@
 //! gather `y_j = Σ_i a_ij x_i` that writes each output row once.
 
 use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMat};
-use faer::{Mat, MatRef, Par};
+use faer::{MatMut, MatRef, Par};
 use rayon::prelude::*;
 
 use super::panels::{row, run, PanelKernel, PANEL};
@@ -23,31 +23,65 @@ use super::panels::{row, run, PanelKernel, PANEL};
 const ROWS_PER_TASK: usize = 4096;
 
 /// `A·X` for a symmetric `A` stored with both triangles.
+#[cfg(test)]
 pub(crate) fn symmetric_times(
     a: SparseColMatRef<'_, usize, f64>,
     x: MatRef<'_, f64>,
     par: Par,
-) -> Mat<f64> {
+) -> faer::Mat<f64> {
+    let mut y = faer::Mat::zeros(x.nrows(), x.ncols());
+    symmetric_times_into(a, x, y.as_mut(), par, &mut PanelScratch::default());
+    y
+}
+
+/// Row-major copies of a panel's input and output, kept from product to
+/// product (see [`Workspace`](super::workspace::Workspace)).
+#[derive(Debug, Default)]
+pub(crate) struct PanelScratch {
+    input: Vec<f64>,
+    output: Vec<f64>,
+}
+
+impl PanelScratch {
+    /// One panel of `len` entries, contents arbitrary.
+    pub fn panel(&mut self, len: usize) -> &mut [f64] {
+        self.panels(len).0
+    }
+
+    /// The two panels of `len` entries, contents arbitrary.
+    fn panels(&mut self, len: usize) -> (&mut [f64], &mut [f64]) {
+        for p in [&mut self.input, &mut self.output] {
+            if p.len() < len {
+                p.resize(len, 0.0);
+            }
+        }
+        (&mut self.input[..len], &mut self.output[..len])
+    }
+}
+
+/// [`symmetric_times`] into `y` (every entry overwritten).
+pub(crate) fn symmetric_times_into(
+    a: SparseColMatRef<'_, usize, f64>,
+    x: MatRef<'_, f64>,
+    mut y: MatMut<'_, f64>,
+    par: Par,
+    scratch: &mut PanelScratch,
+) {
     let (n, k) = (x.nrows(), x.ncols());
     debug_assert_eq!(a.nrows(), n);
-    let mut y = Mat::zeros(n, k);
+    debug_assert_eq!((y.nrows(), y.ncols()), (n, k));
     let mut start = 0;
     while start < k {
         let w = PANEL.min(k - start);
-        let mut input = vec![0.0; n * w];
+        let (input, output) = scratch.panels(n * w);
         for c in 0..w {
             for (i, v) in x.col(start + c).iter().enumerate() {
                 input[i * w + c] = *v;
             }
         }
-        let mut output = vec![0.0; n * w];
-        let gather = Gather {
-            a,
-            input: &input,
-            first: 0,
-        };
+        let gather = Gather { a, input, first: 0 };
         match par {
-            Par::Seq => run(&gather, w, &mut output),
+            Par::Seq => run(&gather, w, output),
             Par::Rayon(_) => output
                 .par_chunks_mut(ROWS_PER_TASK * w)
                 .enumerate()
@@ -60,13 +94,12 @@ pub(crate) fn symmetric_times(
                 }),
         }
         for c in 0..w {
-            for (i, v) in y.col_mut(start + c).iter_mut().enumerate() {
+            for (i, v) in y.as_mut().col_mut(start + c).iter_mut().enumerate() {
                 *v = output[i * w + c];
             }
         }
         start += w;
     }
-    y
 }
 
 /// `y_j = Σ_i a_ij x_i` for the output rows `first..` of a panel.
@@ -130,7 +163,7 @@ mod tests {
     use super::*;
     use faer::sparse::linalg::matmul::sparse_dense_matmul;
     use faer::sparse::{SparseColMat, Triplet};
-    use faer::Accum;
+    use faer::{Accum, Mat};
 
     /// A symmetric band matrix with an irregular pattern and both triangles stored.
     fn symmetric(n: usize) -> SparseColMat<usize, f64> {
@@ -157,6 +190,8 @@ mod tests {
     fn equals_the_column_by_column_product_for_every_block_width_and_parallelism() {
         let n = 10_000;
         let a = symmetric(n);
+        let mut stale = PanelScratch::default();
+        stale.panels(n * PANEL).0.fill(f64::NAN);
         for p in [1, 3, 8] {
             let x = Mat::from_fn(n, p, |i, c| ((i * 7 + c * 13) % 17) as f64 - 8.0);
             let mut reference = Mat::zeros(n, p);
@@ -177,6 +212,11 @@ mod tests {
                 let y = symmetric_times(matrix, x.as_ref(), par);
                 let err = (&y - &reference).norm_max() / reference.norm_max();
                 assert!(err < 1e-15, "p = {p}, {par:?}: {err:e}");
+                // into stale storage: a scratch used for a wider block, y full of NaN
+                let mut y = Mat::full(n, p, f64::NAN);
+                symmetric_times_into(matrix, x.as_ref(), y.as_mut(), par, &mut stale);
+                let err = (&y - &reference).norm_max() / reference.norm_max();
+                assert!(err < 1e-15, "into, p = {p}, {par:?}: {err:e}");
             }
         }
     }

@@ -32,9 +32,10 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
+use super::block_product::PanelScratch;
 use super::error::ModalError;
 use super::options::OrderingChoice;
-use super::ordering::{OrderingKind, PointGraph};
+use super::ordering::{OrderingKind, Permutation, PointGraph};
 use super::supernodal_solve::solve_scaled;
 
 /// Symbolic analysis of the pencil `(K, M)`, reusable for any shift and for
@@ -107,13 +108,16 @@ impl SymbolicPencil {
             factorize_symbolic_cholesky(union, Side::Lower, ord, params)
                 .map_err(|e| ModalError::Ordering(format!("{e:?}")))
         };
-        let (symbolic, kind) = if use_metis {
-            let (fwd, inv) = PointGraph::new(union).metis()?;
-            let metis = analyse(SymmetricOrdering::Custom(PermRef::new_checked(
+        let on_points = |(fwd, inv): Permutation| {
+            analyse(SymmetricOrdering::Custom(PermRef::new_checked(
                 &fwd, &inv, n,
-            )))?;
+            )))
+        };
+        let (symbolic, kind) = if use_metis {
+            let points = PointGraph::new(union);
+            let metis = on_points(points.metis()?)?;
             if ordering == OrderingChoice::Auto {
-                let amd = analyse(SymmetricOrdering::Amd)?;
+                let amd = on_points(points.amd()?)?;
                 if amd.len_val() < metis.len_val() {
                     (amd, OrderingKind::Amd)
                 } else {
@@ -337,10 +341,22 @@ impl ShiftedFactor<'_> {
     }
 
     /// `rhs ← (K − σM)⁻¹ rhs`.
-    pub fn solve_in_place(&self, mut rhs: MatMut<'_, f64>, par: Par) {
+    pub fn solve_in_place(&self, rhs: MatMut<'_, f64>, par: Par) {
+        self.solve_in_place_with(rhs, par, &mut PanelScratch::default());
+    }
+
+    /// [`Self::solve_in_place`] with the panel storage of a supernodal
+    /// factor's substitutions kept in `scratch` from solve to solve.
+    pub fn solve_in_place_with(
+        &self,
+        mut rhs: MatMut<'_, f64>,
+        par: Par,
+        scratch: &mut PanelScratch,
+    ) {
         let symbolic = &self.pencil.symbolic;
         if let SymbolicCholeskyRaw::Supernodal(supernodal) = symbolic.raw() {
-            solve_scaled(supernodal, &self.values, symbolic.perm(), &self.scale, rhs);
+            let perm = symbolic.perm();
+            solve_scaled(supernodal, &self.values, perm, &self.scale, rhs, scratch);
             return;
         }
         let scale_rows = |rhs: &mut MatMut<'_, f64>| {

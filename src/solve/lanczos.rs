@@ -26,12 +26,19 @@
 //! 2000) `T` is a diagonal plus coupling, which the full form absorbs. The
 //! Ritz residual of `(θ, y = Vs)` is `‖B Eᵀs‖₂` (Parlett 1998, ch. 13).
 
+use std::cell::RefCell;
+
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, MatRef, Side};
+use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 
 use super::error::ModalError;
 use super::factor::ShiftedFactor;
 use super::ortho::{orthonormalize, Basis, Mass};
+use super::workspace::Workspace;
+
+/// Rows per chunk of the in-place thick-restart product (a chunk of the
+/// basis and its product stay in cache).
+const COMPRESS_ROWS: usize = 1024;
 
 /// θ ratio from which converged leading Ritz values are locked at once
 /// followed by a fresh restart (see [`BlockLanczos::converge`]).
@@ -73,10 +80,12 @@ impl<'a> ShiftInvert<'a> {
             .expect("the driver installs an operator before iterating")
     }
 
-    /// `(K − σM)⁻¹ mx` for a block `mx = Mx`.
-    fn solve(&mut self, mx: MatRef<'_, f64>) -> Mat<f64> {
-        let mut w = mx.to_owned();
-        self.factor().solve_in_place(w.as_mut(), self.mass.par);
+    /// `(K − σM)⁻¹ mx` for a block `mx = Mx`, in a block of `ws`.
+    fn solve(&mut self, mx: MatRef<'_, f64>, ws: &mut Workspace) -> Mat<f64> {
+        let mut w = ws.block(mx.ncols());
+        w.copy_from(mx);
+        self.factor()
+            .solve_in_place_with(w.as_mut(), self.mass.par, &mut ws.panels);
         self.applications += w.ncols();
         w
     }
@@ -127,6 +136,12 @@ pub(crate) struct BlockLanczos<'a> {
     /// `C` of `A V = V T + Q C` (`Q` = `next`): nonzero in the last block's
     /// columns after a block step, in every kept column after a thick restart.
     coupling: Mat<f64>,
+    /// The block temporaries of the steps (a `RefCell` because it is used
+    /// while the basis views borrow `self`).
+    ws: RefCell<Workspace>,
+    /// Set when the basis was given up ([`Self::release_basis`]): the next
+    /// [`Self::converge`] restarts from a random block.
+    released: bool,
     rng: SplitMix64,
     /// Block steps taken so far.
     pub steps: usize,
@@ -152,6 +167,8 @@ impl<'a> BlockLanczos<'a> {
             next: Mat::zeros(n, 0),
             next_mass: Mat::zeros(n, 0),
             coupling: Mat::zeros(0, 0),
+            ws: RefCell::new(Workspace::new(n)),
+            released: false,
             rng: SplitMix64(0x5EED_B00D),
             steps: 0,
             restarts: 0,
@@ -170,16 +187,30 @@ impl<'a> BlockLanczos<'a> {
         self.op.factor()
     }
 
-    /// Gives up the operator factorization and the basis storage, the
-    /// largest allocations of the iteration, so that the driver's Sturm
-    /// count can factor into the same memory; the locked modes stay. Only
-    /// [`Self::fresh_start_with`] resumes the iteration.
-    pub fn release_operator(&mut self) -> ShiftedFactor<'a> {
+    /// Gives up the basis, its images and the step temporaries once the
+    /// wanted modes are locked, so that the verification and the Sturm
+    /// count have that memory; the locked modes stay. A later
+    /// [`Self::converge`] (more modes wanted) restarts from a random block
+    /// deflated against them.
+    pub fn release_basis(&mut self) {
         let n = self.n();
         self.dim = 0;
         self.basis = Mat::zeros(n, 0);
         self.basis_mass = Mat::zeros(n, 0);
         self.t = Mat::zeros(0, 0);
+        self.next = Mat::zeros(n, 0);
+        self.next_mass = Mat::zeros(n, 0);
+        self.coupling = Mat::zeros(0, 0);
+        self.ws.get_mut().clear();
+        self.released = true;
+    }
+
+    /// Gives up the operator factorization and the basis storage, the
+    /// largest allocations of the iteration, so that the driver's Sturm
+    /// count can factor into the same memory; the locked modes stay. Only
+    /// [`Self::fresh_start_with`] resumes the iteration.
+    pub fn release_operator(&mut self) -> ShiftedFactor<'a> {
+        self.release_basis();
         self.op
             .factor
             .take()
@@ -216,9 +247,16 @@ impl<'a> BlockLanczos<'a> {
         self.dim = 0;
         let (q, mq) = self.random_block(self.block, None);
         self.coupling = Mat::zeros(q.ncols(), 0);
-        self.next = q;
-        self.next_mass = mq;
+        self.set_next(q, mq);
+        self.released = false;
         self.restarts += 1;
+    }
+
+    /// Installs the next block, the previous one going back to the workspace.
+    fn set_next(&mut self, q: Mat<f64>, mq: Mat<f64>) {
+        let ws = self.ws.get_mut();
+        ws.give(std::mem::replace(&mut self.next, q));
+        ws.give(std::mem::replace(&mut self.next_mass, mq));
     }
 
     /// `A·random`, M-orthonormalised against the locked modes, the basis and
@@ -226,15 +264,22 @@ impl<'a> BlockLanczos<'a> {
     /// components in massless directions). Fewer columns come back when the
     /// space is exhausted.
     fn random_block(&mut self, cols: usize, extra: Option<Basis<'_>>) -> (Mat<f64>, Mat<f64>) {
-        let n = self.n();
-        let z = Mat::from_fn(n, cols, |_, _| self.rng.uniform());
-        let mz = self.op.mass.apply(z.as_ref());
-        let w = self.op.solve(mz.as_ref());
+        let ws = self.ws.get_mut();
+        let mut z = ws.block(cols);
+        for j in 0..cols {
+            z.col_mut(j)
+                .iter_mut()
+                .for_each(|v| *v = self.rng.uniform());
+        }
+        let mz = self.op.mass.image(z.as_ref(), ws);
+        let w = self.op.solve(mz.as_ref(), ws);
+        ws.give(z);
+        ws.give(mz);
         let mut bases = vec![self.locked_basis(), self.current_basis(self.dim)];
         if let Some(e) = extra {
             bases.push(e);
         }
-        let o = orthonormalize(w, &bases, self.op.mass);
+        let o = orthonormalize(w, &bases, self.op.mass, &mut self.ws.borrow_mut());
         (o.q, o.mq)
     }
 
@@ -297,11 +342,12 @@ impl<'a> BlockLanczos<'a> {
         self.basis_mass
             .get_mut(.., j..j + pc)
             .copy_from(&self.next_mass);
-        let w = self.op.solve(self.next_mass.as_ref());
+        let w = self.op.solve(self.next_mass.as_ref(), self.ws.get_mut());
         let o = orthonormalize(
             w,
             &[self.locked_basis(), self.current_basis(j + pc)],
             self.op.mass,
+            &mut self.ws.borrow_mut(),
         );
         // the coefficients against the locked modes are dropped: that is the deflation
         let h = &o.coef[1];
@@ -329,8 +375,12 @@ impl<'a> BlockLanczos<'a> {
                     mv: mq.as_ref(),
                 }),
             );
-            q = concat(q.as_ref(), qr.as_ref());
-            mq = concat(mq.as_ref(), mqr.as_ref());
+            let ws = self.ws.get_mut();
+            for (store, extra) in [(&mut q, qr), (&mut mq, mqr)] {
+                let joined = concat(store.as_ref(), extra.as_ref());
+                ws.give(std::mem::replace(store, joined));
+                ws.give(extra);
+            }
             let mut padded = Mat::zeros(q.ncols(), pc);
             padded.get_mut(..r.nrows(), ..).copy_from(&r);
             r = padded;
@@ -338,8 +388,7 @@ impl<'a> BlockLanczos<'a> {
         // the old C is now the block of T between the old basis and this block
         let mut coupling = Mat::zeros(q.ncols(), self.dim);
         coupling.get_mut(.., j..).copy_from(&r);
-        self.next = q;
-        self.next_mass = mq;
+        self.set_next(q, mq);
         self.coupling = coupling;
     }
 
@@ -372,19 +421,22 @@ impl<'a> BlockLanczos<'a> {
     }
 
     /// Moves Ritz pairs `lock` to the locked set (purifying them) and
-    /// compresses the basis to the Ritz vectors `keep` (thick restart).
+    /// compresses the basis to the Ritz vectors `keep` (thick restart), in
+    /// place: the locked columns are appended to storage reserved by
+    /// [`Self::converge`], and the basis is multiplied by the kept Ritz
+    /// coefficients chunk by chunk of rows.
     fn lock_and_compress(&mut self, ritz: &Ritz, lock: &[usize], keep: &[usize]) {
-        let (n, d, par) = (self.n(), self.dim, self.op.mass.par);
-        let v = self.basis.get(.., ..d);
-        let mv = self.basis_mass.get(.., ..d);
+        let (d, par) = (self.dim, self.op.mass.par);
         if !lock.is_empty() {
             let s = Mat::from_fn(d, lock.len(), |i, c| ritz.vectors[(i, lock[c])]);
-            let mut y = Mat::zeros(n, lock.len());
-            matmul(y.as_mut(), Accum::Replace, v, s.as_ref(), 1.0, par);
-            let mut my = Mat::zeros(n, lock.len());
-            matmul(my.as_mut(), Accum::Replace, mv, s.as_ref(), 1.0, par);
-            self.locked_mass = concat(self.locked_mass.as_ref(), my.as_ref());
-            let mut yp = y.clone();
+            let v = self.basis.get(.., ..d);
+            let mv = self.basis_mass.get(.., ..d);
+            let y = append_columns(&mut self.locked, lock.len());
+            matmul(y, Accum::Replace, v, s.as_ref(), 1.0, par);
+            let my = append_columns(&mut self.locked_mass, lock.len());
+            matmul(my, Accum::Replace, mv, s.as_ref(), 1.0, par);
+            let mut yp = append_columns(&mut self.purified, lock.len());
+            matmul(yp.as_mut(), Accum::Replace, v, s.as_ref(), 1.0, par);
             if self.next.ncols() > 0 {
                 // Ay = θy + Q C s  =>  purified x = Ay/θ = y + Q (C s)/θ
                 let mut c = &self.coupling * &s;
@@ -392,30 +444,15 @@ impl<'a> BlockLanczos<'a> {
                     let inv = 1.0 / ritz.theta[l];
                     c.col_mut(col).iter_mut().for_each(|x| *x *= inv);
                 }
-                matmul(
-                    yp.as_mut(),
-                    Accum::Add,
-                    self.next.as_ref(),
-                    c.as_ref(),
-                    1.0,
-                    par,
-                );
+                matmul(yp, Accum::Add, self.next.as_ref(), c.as_ref(), 1.0, par);
             }
-            self.locked = concat(self.locked.as_ref(), y.as_ref());
-            self.purified = concat(self.purified.as_ref(), yp.as_ref());
             self.locked_theta
                 .extend(lock.iter().map(|&l| ritz.theta[l]));
         }
         let s = Mat::from_fn(d, keep.len(), |i, c| ritz.vectors[(i, keep[c])]);
-        let (mut kept, mut kept_mass) = (Mat::zeros(n, keep.len()), Mat::zeros(n, keep.len()));
-        if !keep.is_empty() {
-            matmul(kept.as_mut(), Accum::Replace, v, s.as_ref(), 1.0, par);
-            matmul(kept_mass.as_mut(), Accum::Replace, mv, s.as_ref(), 1.0, par);
+        for store in [&mut self.basis, &mut self.basis_mass] {
+            compress_in_place(store.get_mut(.., ..d), s.as_ref(), par);
         }
-        self.basis.get_mut(.., ..keep.len()).copy_from(&kept);
-        self.basis_mass
-            .get_mut(.., ..keep.len())
-            .copy_from(&kept_mass);
         self.dim = keep.len();
         let d = self.dim;
         self.t.get_mut(..d, ..d).fill(0.0);
@@ -450,6 +487,13 @@ impl<'a> BlockLanczos<'a> {
         progress: &mut dyn FnMut(usize, usize) -> bool,
         reshift: &mut dyn FnMut(f64) -> Result<Option<ShiftedFactor<'a>>, ModalError>,
     ) -> Result<(), Stop> {
+        if self.released {
+            self.fresh_start();
+        }
+        // the locked modes grow in place (appending by copying held two copies)
+        for store in [&mut self.locked, &mut self.locked_mass, &mut self.purified] {
+            store.reserve(store.nrows(), want);
+        }
         loop {
             let nl = self.locked.ncols();
             if want <= nl {
@@ -519,12 +563,17 @@ impl<'a> BlockLanczos<'a> {
                     }
                     self.op.factor = Some(factor);
                 }
-                let start = self.basis.get(.., ..self.dim).to_owned();
+                let mut start = self.ws.get_mut().block(self.dim);
+                start.copy_from(self.basis.get(.., ..self.dim));
                 self.dim = 0;
-                let o = orthonormalize(start, &[self.locked_basis()], self.op.mass);
+                let o = orthonormalize(
+                    start,
+                    &[self.locked_basis()],
+                    self.op.mass,
+                    &mut self.ws.borrow_mut(),
+                );
                 self.coupling = Mat::zeros(o.q.ncols(), 0);
-                self.next = o.q;
-                self.next_mass = o.mq;
+                self.set_next(o.q, o.mq);
                 self.restarts += 1;
                 continue;
             }
@@ -538,6 +587,40 @@ impl<'a> BlockLanczos<'a> {
 impl ShiftInvert<'_> {
     fn factor_dim(&self) -> usize {
         self.mass.m.nrows()
+    }
+}
+
+/// `store` grown by `cols` columns (in place within its capacity); the new
+/// columns, zeroed.
+fn append_columns(store: &mut Mat<f64>, cols: usize) -> MatMut<'_, f64> {
+    let (n, old) = (store.nrows(), store.ncols());
+    store.resize_with(n, old + cols, |_, _| 0.0);
+    store.get_mut(.., old..)
+}
+
+/// `V ← V S` in place for `V` n × d and `S` d × k, k ≤ d: the first k
+/// columns of `v` are overwritten. Each row of the product depends on the
+/// same row of `V` only, so it is formed a chunk of rows at a time.
+fn compress_in_place(mut v: MatMut<'_, f64>, s: MatRef<'_, f64>, par: Par) {
+    let (n, k) = (v.nrows(), s.ncols());
+    debug_assert!(k <= v.ncols() && s.nrows() == v.ncols());
+    let mut chunk = Mat::zeros(COMPRESS_ROWS.min(n), k);
+    let mut start = 0;
+    while start < n {
+        let rows = COMPRESS_ROWS.min(n - start);
+        let mut c = chunk.get_mut(..rows, ..);
+        matmul(
+            c.as_mut(),
+            Accum::Replace,
+            v.as_ref().get(start..start + rows, ..),
+            s,
+            1.0,
+            par,
+        );
+        v.as_mut()
+            .get_mut(start..start + rows, ..k)
+            .copy_from(c.as_ref());
+        start += rows;
     }
 }
 

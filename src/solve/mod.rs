@@ -55,6 +55,7 @@ mod supernodal_solve;
 pub mod sweep;
 pub mod transient;
 mod verify;
+mod workspace;
 
 pub use error::ModalError;
 pub use factor::SymbolicPencil;

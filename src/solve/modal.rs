@@ -521,7 +521,8 @@ impl<'a> Solver<'a> {
                 self.stats.operator_applications = l.applications();
                 self.stats.shift = l.factor().shift();
                 match result {
-                    Ok(()) => {}
+                    // the verification and the Sturm count get the basis's memory
+                    Ok(()) => l.release_basis(),
                     Err(Stop::Budget(converged)) => {
                         return Err(ModalError::NotConverged {
                             converged,
@@ -658,9 +659,14 @@ impl<'a> Solver<'a> {
             }
             residuals.push(r);
         }
-        let vectors = Mat::from_fn(modes.x.nrows(), selected.len(), |r, c| {
-            modes.x[(r, selected[c])]
-        });
+        let all = selected.iter().copied().eq(0..modes.x.ncols());
+        let vectors = if all {
+            modes.x
+        } else {
+            Mat::from_fn(modes.x.nrows(), selected.len(), |r, c| {
+                modes.x[(r, selected[c])]
+            })
+        };
         self.stats.seconds.verification += t.elapsed().as_secs_f64();
         Ok(ModalSolution {
             eigenvalues: selected.iter().map(|&i| modes.lambda[i]).collect(),

@@ -6,8 +6,8 @@ use faer::Par;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum OrderingChoice {
     /// AMD below [`ModalOptions::metis_min_dofs`] DOFs; above, both AMD and
-    /// METIS are analysed symbolically and the one with the smaller factor
-    /// wins (symbolic analysis is cheap next to the numeric factorizations,
+    /// METIS (each on the graph of grid points) are analysed symbolically
+    /// and the one with the smaller factor wins (symbolic analysis is cheap next to the numeric factorizations,
     /// and which one wins depends on whether the model is beam-, shell- or
     /// solid-like).
     #[default]

@@ -11,11 +11,16 @@
 //! are identical: one supervariable. METIS orders the quotient graph of
 //! supervariables, weighted by their sizes, and each supervariable's DOFs
 //! are eliminated together (graph compression, Ashcraft 1995): a 3-DOF solid
-//! graph has 9 times, a 6-DOF shell graph 36 times fewer edges. AMD stays on
-//! the DOF graph: on a slender cantilever (tests/solve_analytic.rs) AMD on the
-//! point graph moved λ₁ by 1.4e-10 against 3e-12, as the elimination order
-//! inside a point changes the rounding of the factor.
+//! graph has 9 times, a 6-DOF shell graph 36 times fewer edges. AMD alone
+//! (below `metis_min_dofs`, or when asked for) runs on the DOF graph: on a
+//! slender cantilever (tests/solve_analytic.rs) AMD on the point graph moved
+//! λ₁ by 1.4e-10 against 3e-12, as the elimination order inside a point
+//! changes the rounding of the factor. The AMD candidate that `Auto` weighs
+//! against METIS on larger models is ordered on the point graph too: on the
+//! DOF graph it cost 2.6 s of a 1M-DOF shell's 4.6 s analysis.
 
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::amd;
 use faer::sparse::SymbolicSparseColMatRef;
 
 use super::error::ModalError;
@@ -103,6 +108,27 @@ impl PointGraph {
 
     /// `METIS_NodeND` on the point graph weighted by supervariable size,
     /// expanded to the DOFs.
+    /// faer's AMD on the point graph (supervariable sizes are not weighed),
+    /// expanded to DOFs.
+    pub fn amd(&self) -> Result<Permutation, ModalError> {
+        let n = self.len();
+        let graph = SymbolicSparseColMatRef::new_checked(n, n, &self.col_ptr, None, &self.row_idx);
+        let (mut perm, mut perm_inv) = (vec![0usize; n], vec![0usize; n]);
+        let mut mem = MemBuffer::new(amd::order_maybe_unsorted_scratch::<usize>(
+            n,
+            self.row_idx.len(),
+        ));
+        amd::order_maybe_unsorted(
+            &mut perm,
+            &mut perm_inv,
+            graph,
+            amd::Control::default(),
+            MemStack::new(&mut mem),
+        )
+        .map_err(|e| ModalError::Ordering(format!("AMD on the point graph: {e:?}")))?;
+        Ok(self.expand(&perm))
+    }
+
     pub fn metis(&self) -> Result<Permutation, ModalError> {
         let too_big =
             |what: &str| ModalError::Ordering(format!("{what} exceeds METIS's 32-bit index"));

@@ -16,7 +16,8 @@ use faer::linalg::matmul::matmul;
 use faer::sparse::SparseColMatRef;
 use faer::{Accum, Mat, MatRef, Par, Side};
 
-use super::block_product::symmetric_times;
+use super::block_product::symmetric_times_into;
+use super::workspace::Workspace;
 
 /// Relative M-norm below which a direction is considered already contained
 /// in the span of the bases (or of the other block columns).
@@ -30,8 +31,21 @@ pub(crate) struct Mass<'a> {
 }
 
 impl Mass<'_> {
+    #[cfg(test)]
     pub fn apply(&self, x: MatRef<'_, f64>) -> Mat<f64> {
-        symmetric_times(self.m, x, self.par)
+        super::block_product::symmetric_times(self.m, x, self.par)
+    }
+
+    /// `M x` in a block of `ws`.
+    pub fn image(&self, x: MatRef<'_, f64>, ws: &mut Workspace) -> Mat<f64> {
+        let mut y = ws.block(x.ncols());
+        self.image_into(x, &mut y, ws);
+        y
+    }
+
+    /// `y ← M x`.
+    fn image_into(&self, x: MatRef<'_, f64>, y: &mut Mat<f64>, ws: &mut Workspace) {
+        symmetric_times_into(self.m, x, y.as_mut(), self.par, &mut ws.panels);
     }
 }
 
@@ -70,22 +84,27 @@ const CLEANUP_GROWTH: f64 = 100.0;
 /// removes most of `w`, and an updated `M w` would keep the rounding of the
 /// larger original); the second pass and the clean-up remove only rounding-level
 /// components, so `M w` is updated there from the bases' images.
+///
+/// `w` goes back to `ws`, and the returned `q` and `mq` are blocks of it.
 pub(crate) fn orthonormalize(
     mut w: Mat<f64>,
     bases: &[Basis<'_>],
     mass: Mass<'_>,
+    ws: &mut Workspace,
 ) -> Orthonormalized {
     let par = mass.par;
-    let mut mw = mass.apply(w.as_ref());
+    let mut mw = mass.image(w.as_ref(), ws);
     let before = column_m_norms(w.as_ref(), mw.as_ref());
     let mut coef = project_out(&mut w, mw.as_ref(), bases, par);
-    mw = mass.apply(w.as_ref());
+    mass.image_into(w.as_ref(), &mut mw, ws);
     let second = project_out(&mut w, mw.as_ref(), bases, par);
     update_image(&mut mw, bases, &second, par);
     for (c, h) in coef.iter_mut().zip(second) {
         *c += h;
     }
-    let first = svqb(w.as_ref(), mw.as_ref(), &before, par);
+    let first = svqb(w.as_ref(), mw.as_ref(), &before, par, ws);
+    ws.give(w);
+    ws.give(mw);
     if first.growth <= CLEANUP_GROWTH {
         return Orthonormalized {
             q: first.q,
@@ -101,7 +120,9 @@ pub(crate) fn orthonormalize(
         matmul(c.as_mut(), Accum::Add, h.as_ref(), r1.as_ref(), 1.0, par);
     }
     let ones = vec![1.0; q.ncols()];
-    let second = svqb(q.as_ref(), mq.as_ref(), &ones, par);
+    let second = svqb(q.as_ref(), mq.as_ref(), &ones, par, ws);
+    ws.give(q);
+    ws.give(mq);
     Orthonormalized {
         q: second.q,
         mq: second.mq,
@@ -162,8 +183,15 @@ struct Svqb {
 
 /// SVQB: `G = wᵀMw`, scaled to unit diagonal, `G = UΛUᵀ`; returns
 /// `q = w D U Λ^{-1/2}` (kept directions only), `Mq`, `r` with `w ≈ q r`,
-/// and the growth of what `w` carried relative to `reference`.
-fn svqb(w: MatRef<'_, f64>, mw: MatRef<'_, f64>, reference: &[f64], par: Par) -> Svqb {
+/// and the growth of what `w` carried relative to `reference`; `q` and `mq`
+/// are blocks of `ws`.
+fn svqb(
+    w: MatRef<'_, f64>,
+    mw: MatRef<'_, f64>,
+    reference: &[f64],
+    par: Par,
+    ws: &mut Workspace,
+) -> Svqb {
     let p = w.ncols();
     let g = w.transpose() * mw;
     let d: Vec<f64> = (0..p)
@@ -197,8 +225,8 @@ fn svqb(w: MatRef<'_, f64>, mw: MatRef<'_, f64>, reference: &[f64], par: Par) ->
             0.0
         }
     });
-    let mut q = Mat::zeros(w.nrows(), k);
-    let mut mq = Mat::zeros(w.nrows(), k);
+    let mut q = ws.block(k);
+    let mut mq = ws.block(k);
     if k > 0 {
         matmul(q.as_mut(), Accum::Replace, w, z.as_ref(), 1.0, par);
         matmul(mq.as_mut(), Accum::Replace, mw, z.as_ref(), 1.0, par);
@@ -238,7 +266,8 @@ mod tests {
             par: Par::Seq,
         };
         let basis0 = Mat::from_fn(n, 4, |i, j| ((i * 7 + j * 13) % 11) as f64 - 5.0);
-        let b = orthonormalize(basis0, &[], mass);
+        let mut ws = Workspace::new(n);
+        let b = orthonormalize(basis0, &[], mass, &mut ws);
         let base = Basis {
             v: b.q.as_ref(),
             mv: b.mq.as_ref(),
@@ -250,7 +279,7 @@ mod tests {
             w[(i, 1)] = b.q[(i, 0)] - 2.0 * b.q[(i, 2)];
             w[(i, 2)] = 3.0 * w[(i, 0)];
         }
-        let o = orthonormalize(w.clone(), &[base], mass);
+        let o = orthonormalize(w.clone(), &[base], mass, &mut ws);
         // the returned image is M q
         assert!((&o.mq - mass.apply(o.q.as_ref())).norm_max() < 1e-12);
         assert_eq!(o.q.ncols(), 1);

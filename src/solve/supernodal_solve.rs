@@ -20,34 +20,41 @@ use faer::perm::PermRef;
 use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
 use faer::MatMut;
 
+use super::block_product::PanelScratch;
 use super::panels::{row, row_mut, run, PanelKernel, PANEL};
 
 /// `rhs ← S·(P L D Lᵀ Pᵀ)⁻¹·S·rhs` for the factor of the scaled, permuted
 /// matrix: `perm` maps elimination order to original DOFs (x_perm[i] =
-/// rhs[fwd[i]]), `scale` is the diagonal S in original order.
+/// rhs[fwd[i]]), `scale` is the diagonal S in original order. The panel is
+/// one of `scratch`'s.
 pub(crate) fn solve_scaled(
     symbolic: &SymbolicSupernodalCholesky<usize>,
     values: &[f64],
     perm: Option<PermRef<'_, usize>>,
     scale: &[f64],
     mut rhs: MatMut<'_, f64>,
+    scratch: &mut PanelScratch,
 ) {
     let (n, k) = (rhs.nrows(), rhs.ncols());
-    let fwd: Vec<usize> = match perm {
-        Some(p) => p.arrays().0.to_vec(),
-        None => (0..n).collect(),
+    let identity: Vec<usize>;
+    let fwd: &[usize] = match perm {
+        Some(p) => p.arrays().0,
+        None => {
+            identity = (0..n).collect();
+            &identity
+        }
     };
     let mut start = 0;
     while start < k {
         let w = PANEL.min(k - start);
-        let mut x = vec![0.0; n * w];
+        let x = scratch.panel(n * w);
         for c in 0..w {
             let col = rhs.as_ref().col(start + c);
             for (i, &f) in fwd.iter().enumerate() {
                 x[i * w + c] = scale[f] * col[f];
             }
         }
-        run(&Substitution { symbolic, values }, w, &mut x);
+        run(&Substitution { symbolic, values }, w, x);
         for c in 0..w {
             let mut col = rhs.as_mut().col_mut(start + c);
             for (i, &f) in fwd.iter().enumerate() {

@@ -10,8 +10,9 @@ use faer::linalg::matmul::matmul;
 use faer::sparse::SparseColMatRef;
 use faer::{Accum, Mat, MatRef, Par, Side};
 
-use super::block_product::symmetric_times;
+use super::block_product::{symmetric_times_into, PanelScratch};
 use super::factor::ShiftedFactor;
+use super::panels::PANEL;
 
 /// A mode is judged by ‖Kφ − λMφ‖/‖Kφ‖ when ‖Kφ‖ is at least this fraction
 /// of ‖K‖₁‖φ‖, i.e. when ‖Kφ‖ stands ≥ 10⁶ above the rounding noise
@@ -36,8 +37,9 @@ pub(crate) struct RitzModes {
 /// beams with rotational DOFs) `Kx` for a smooth mode suffers cancellation of
 /// order ε·k_ii/λ per entry, which limited λ₁ of a 400-element cantilever
 /// to ~1e-7, while the backward-stable solve keeps θ accurate to working
-/// precision (notes §2.3). Costs one solve per candidate. `K` is only used
-/// to report the residuals.
+/// precision (notes §2.3). Costs one solve per candidate, a panel of
+/// candidates at a time (the solved block is not kept). `K` is only used to
+/// report the residuals.
 pub(crate) fn rayleigh_ritz(
     k: SparseColMatRef<'_, usize, f64>,
     m: SparseColMatRef<'_, usize, f64>,
@@ -46,12 +48,23 @@ pub(crate) fn rayleigh_ritz(
     par: Par,
 ) -> RitzModes {
     let (n, c) = (x.nrows(), x.ncols());
-    let mx = symmetric_times(m, x, par);
-    let mut w = mx.clone();
-    factor.solve_in_place(w.as_mut(), par);
+    let mut scratch = PanelScratch::default();
+    let mut mx = Mat::zeros(n, c);
+    symmetric_times_into(m, x, mx.as_mut(), par, &mut scratch);
+    let mut h = Mat::zeros(c, c);
+    let mut w = Mat::zeros(n, PANEL.min(c));
+    for start in (0..c).step_by(PANEL) {
+        let cols = PANEL.min(c - start);
+        let mut panel = w.get_mut(.., ..cols);
+        panel.copy_from(mx.get(.., start..start + cols));
+        factor.solve_in_place_with(panel.as_mut(), par, &mut scratch);
+        let hp = h.get_mut(.., start..start + cols);
+        matmul(hp, Accum::Replace, mx.transpose(), panel.as_ref(), 1.0, par);
+    }
+    drop(w);
     let sym = |g: Mat<f64>| Mat::from_fn(c, c, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
     let gm = sym(x.transpose() * &mx);
-    let h = sym(mx.transpose() * &w);
+    let h = sym(h);
     let (z, kept) = match gm.self_adjoint_eigen(Side::Lower) {
         Ok(e) => {
             let s = e.S().column_vector();
@@ -91,12 +104,15 @@ pub(crate) fn rayleigh_ritz(
             par,
         );
     }
+    drop(mx);
+    let mut kx = Mat::zeros(n, xs.ncols());
+    symmetric_times_into(k, xs.as_ref(), kx.as_mut(), par, &mut scratch);
     RitzModes {
         lambda: order
             .iter()
             .map(|&i| factor.shift() + 1.0 / theta[i])
             .collect(),
-        kx: symmetric_times(k, xs.as_ref(), par),
+        kx,
         x: xs,
         mx: mxs,
     }

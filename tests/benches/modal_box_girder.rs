@@ -8,11 +8,12 @@
 
 #[path = "process.rs"]
 mod process;
-use process::peak_memory_mb;
+use process::{peak_memory_mb, resident_memory_mb};
 
 use boomdyn::fe::assembly::{assemble, AssemblyOptions};
 use boomdyn::generate::box_girder::BoxGirder;
-use boomdyn::solve::{solve_modes, ModalOptions};
+use boomdyn::solve::{solve_modes, ModalOptions, ModalPhase, OrderingChoice};
+use std::cell::Cell;
 use std::process::Command;
 use std::time::Instant;
 
@@ -62,10 +63,37 @@ fn run_case(name: &str) {
             .ok()
             .and_then(|b| b.parse().ok())
             .unwrap_or(defaults.tolerance),
+        // BENCH_ORDERING=amd|metis forces an ordering (default: the solver's choice)
+        ordering: match std::env::var("BENCH_ORDERING").as_deref() {
+            Ok("amd") => OrderingChoice::Amd,
+            Ok("metis") => OrderingChoice::Metis,
+            _ => defaults.ordering,
+        },
         ..defaults
     };
+    // BENCH_TRACE=1: memory at every phase change (resident now, peak so far), to see which
+    // phase sets the peak
+    let trace = std::env::var_os("BENCH_TRACE").is_some();
+    let last_phase = Cell::new(None::<ModalPhase>);
+    let mark = |what: &str| {
+        if trace {
+            eprintln!(
+                "{:8.2} s  {what:<14} resident {:7.0} MB  peak {:7.0} MB",
+                t0.elapsed().as_secs_f64(),
+                resident_memory_mb(),
+                peak_memory_mb()
+            );
+        }
+    };
+    mark("assembled");
     let t2 = Instant::now();
-    let s = solve_modes(&a.k, &a.m, &opts, &|_| {}).expect("modes");
+    let s = solve_modes(&a.k, &a.m, &opts, &|p| {
+        if last_phase.replace(Some(p.phase)) != Some(p.phase) {
+            mark(&format!("{:?}", p.phase));
+        }
+    })
+    .expect("modes");
+    mark("solved");
     let t_solve = t2.elapsed().as_secs_f64();
     let st = &s.stats;
     let f1 = s.eigenvalues[0].sqrt() / (2.0 * std::f64::consts::PI);
