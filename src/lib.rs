@@ -8,6 +8,7 @@
 pub mod excitation;
 pub mod fe;
 pub mod generate;
+mod heap;
 pub mod io;
 pub mod kinematics;
 pub mod model;

@@ -225,6 +225,13 @@ impl Pattern {
 
 /// Assembles the reduced K and M of a model (geometry resolved).
 pub fn assemble(model: &Model, options: &AssemblyOptions) -> Result<Assembled, AssemblyError> {
+    let assembled = assemble_matrices(model, options);
+    // the element matrices were many small blocks, now all free
+    crate::heap::release_free_memory();
+    assembled
+}
+
+fn assemble_matrices(model: &Model, options: &AssemblyOptions) -> Result<Assembled, AssemblyError> {
     let mut warnings = Vec::new();
     let spc = options
         .spc_set

@@ -64,7 +64,10 @@ impl SymbolicPencil {
         ordering: OrderingChoice,
         metis_min_dofs: usize,
     ) -> Result<Self, ModalError> {
-        Self::build(k, m, ordering, metis_min_dofs, SupernodalThreshold::AUTO)
+        let pencil = Self::build(k, m, ordering, metis_min_dofs, SupernodalThreshold::AUTO);
+        // the ordering graphs and the analyses not chosen are free now
+        crate::heap::release_free_memory();
+        pencil
     }
 
     fn build(

@@ -15,7 +15,7 @@ use super::lanczos::{BlockLanczos, ShiftInvert, Stop, SCALE_GAP};
 use super::options::ModalOptions;
 use super::ordering::OrderingKind;
 use super::ortho::Mass;
-use super::verify::{norm_1, rayleigh_ritz, residual, RitzModes};
+use super::verify::{norm_1, rayleigh_ritz, Norms, RitzModes};
 
 /// Default negative shift σ = −`DEFAULT_SHIFT`·ρ, ρ = tr K / tr M.
 ///
@@ -484,7 +484,10 @@ impl<'a> Solver<'a> {
         let default_shift = opts.shift.is_none() && nu_lo == 0 && self.stats.shift < 0.0;
         self.stats.seconds.lanczos += t_iter.elapsed().as_secs_f64();
 
-        let (norm_k, norm_m) = (norm_1(self.k), norm_1(self.m));
+        let norms = Norms {
+            k: norm_1(self.k),
+            m: norm_1(self.m),
+        };
         let ct = opts.cluster_tolerance;
         let slack = |v: f64| 1e-12 * v.abs();
         let mut want = want0;
@@ -547,7 +550,7 @@ impl<'a> Solver<'a> {
                 Engine::Dense((x, f)) => (f, x.as_ref()),
                 Engine::Lanczos(l) => (l.factor(), l.locked().0),
             };
-            let modes = rayleigh_ritz(nk, nm, factor, candidates, opts.par);
+            let modes = rayleigh_ritz(nk, nm, factor, candidates, norms, opts.par);
             self.stats.seconds.verification += t_ver.elapsed().as_secs_f64();
             let eligible: Vec<usize> = (0..modes.lambda.len())
                 .filter(|&i| {
@@ -596,8 +599,6 @@ impl<'a> Solver<'a> {
                         expected,
                         found,
                     },
-                    norm_k,
-                    norm_m,
                 );
             }
             if found > expected || exhausted {
@@ -642,13 +643,11 @@ impl<'a> Solver<'a> {
         modes: RitzModes,
         selected: &[usize],
         sturm: SturmCheck,
-        norm_k: f64,
-        norm_m: f64,
     ) -> Result<ModalSolution, ModalError> {
         let t = Instant::now();
         let mut residuals = Vec::with_capacity(selected.len());
         for (mode, &i) in selected.iter().enumerate() {
-            let r = residual(&modes, i, norm_k, norm_m);
+            let r = modes.residual[i];
             if r.is_nan() || r > self.opts.residual_tolerance {
                 return Err(ModalError::ResidualCheck {
                     mode,

@@ -8,7 +8,7 @@
 
 use faer::linalg::matmul::matmul;
 use faer::sparse::SparseColMatRef;
-use faer::{Accum, Mat, MatRef, Par, Side};
+use faer::{Accum, ColRef, Mat, MatRef, Par, Side};
 
 use super::block_product::{symmetric_times_into, PanelScratch};
 use super::factor::ShiftedFactor;
@@ -21,13 +21,20 @@ use super::panels::PANEL;
 /// normwise backward error is used instead.
 const RESOLVABLE: f64 = 1e-6;
 
-/// Modes of the pencil restricted to a candidate subspace.
+/// Modes of the pencil restricted to a candidate subspace, with their
+/// residuals (see [`residual`]).
 #[derive(Debug)]
 pub(crate) struct RitzModes {
     pub lambda: Vec<f64>,
     pub x: Mat<f64>,
-    pub kx: Mat<f64>,
-    pub mx: Mat<f64>,
+    pub residual: Vec<f64>,
+}
+
+/// ‖K‖₁ and ‖M‖₁ ([`norm_1`]), the scales of the residual measure.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Norms {
+    pub k: f64,
+    pub m: f64,
 }
 
 /// Rayleigh–Ritz on the span of `x`, eigenvalues ascending.
@@ -37,14 +44,16 @@ pub(crate) struct RitzModes {
 /// beams with rotational DOFs) `Kx` for a smooth mode suffers cancellation of
 /// order ε·k_ii/λ per entry, which limited λ₁ of a 400-element cantilever
 /// to ~1e-7, while the backward-stable solve keeps θ accurate to working
-/// precision (notes §2.3). Costs one solve per candidate, a panel of
-/// candidates at a time (the solved block is not kept). `K` is only used to
-/// report the residuals.
+/// precision (notes §2.3). Costs one solve per candidate. `K` is only used to
+/// report the residuals. The solves and the residual products go a panel of
+/// modes at a time: of the n-row blocks only `x`, `Mx` and the Ritz vectors
+/// are held whole.
 pub(crate) fn rayleigh_ritz(
     k: SparseColMatRef<'_, usize, f64>,
     m: SparseColMatRef<'_, usize, f64>,
     factor: &ShiftedFactor<'_>,
     x: MatRef<'_, f64>,
+    norms: Norms,
     par: Par,
 ) -> RitzModes {
     let (n, c) = (x.nrows(), x.ncols());
@@ -91,30 +100,33 @@ pub(crate) fn rayleigh_ritz(
     // θ ascending -> λ ascending is θ descending, positive θ only (λ above σ)
     let order: Vec<usize> = (0..theta.len()).rev().filter(|&i| theta[i] > 0.0).collect();
     let y = &z * Mat::from_fn(kept, order.len(), |i, j| u[(i, order[j])]);
-    let mut xs = Mat::zeros(n, y.ncols());
-    let mut mxs = Mat::zeros(n, y.ncols());
-    if y.ncols() > 0 {
+    let lambda: Vec<f64> = order
+        .iter()
+        .map(|&i| factor.shift() + 1.0 / theta[i])
+        .collect();
+    let r = y.ncols();
+    let mut xs = Mat::zeros(n, r);
+    if r > 0 {
         matmul(xs.as_mut(), Accum::Replace, x, y.as_ref(), 1.0, par);
-        matmul(
-            mxs.as_mut(),
-            Accum::Replace,
-            mx.as_ref(),
-            y.as_ref(),
-            1.0,
-            par,
-        );
     }
-    drop(mx);
-    let mut kx = Mat::zeros(n, xs.ncols());
-    symmetric_times_into(k, xs.as_ref(), kx.as_mut(), par, &mut scratch);
+    let mut residuals = Vec::with_capacity(r);
+    let (mut kxp, mut mxp) = (Mat::zeros(n, PANEL.min(r)), Mat::zeros(n, PANEL.min(r)));
+    for start in (0..r).step_by(PANEL) {
+        let cols = PANEL.min(r - start);
+        let (mut kx, mut mxs) = (kxp.get_mut(.., ..cols), mxp.get_mut(.., ..cols));
+        let xp = xs.get(.., start..start + cols);
+        symmetric_times_into(k, xp, kx.as_mut(), par, &mut scratch);
+        let yp = y.get(.., start..start + cols);
+        matmul(mxs.as_mut(), Accum::Replace, mx.as_ref(), yp, 1.0, par);
+        residuals.extend((0..cols).map(|c| {
+            let l = lambda[start + c];
+            residual(kx.as_ref().col(c), mxs.as_ref().col(c), xp.col(c), l, norms)
+        }));
+    }
     RitzModes {
-        lambda: order
-            .iter()
-            .map(|&i| factor.shift() + 1.0 / theta[i])
-            .collect(),
-        kx,
+        lambda,
         x: xs,
-        mx: mxs,
+        residual: residuals,
     }
 }
 
@@ -126,15 +138,18 @@ pub(crate) fn norm_1(a: SparseColMatRef<'_, usize, f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Residual of mode `j` (see `RESOLVABLE` for which measure applies).
-pub(crate) fn residual(modes: &RitzModes, j: usize, norm_k: f64, norm_m: f64) -> f64 {
-    let lambda = modes.lambda[j];
-    let r = modes.kx.col(j) - faer::Scale(lambda) * modes.mx.col(j);
-    let (nr, nk, nx) = (
-        r.norm_l2(),
-        modes.kx.col(j).norm_l2(),
-        modes.x.col(j).norm_l2(),
-    );
+/// Residual of the mode `(λ, x)` from `Kx` and `Mx` (see `RESOLVABLE` for
+/// which measure applies).
+fn residual(
+    kx: ColRef<'_, f64>,
+    mx: ColRef<'_, f64>,
+    x: ColRef<'_, f64>,
+    lambda: f64,
+    norms: Norms,
+) -> f64 {
+    let (norm_k, norm_m) = (norms.k, norms.m);
+    let r = kx - faer::Scale(lambda) * mx;
+    let (nr, nk, nx) = (r.norm_l2(), kx.norm_l2(), x.norm_l2());
     if nk >= RESOLVABLE * norm_k * nx {
         nr / nk
     } else {
