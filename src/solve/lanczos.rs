@@ -122,12 +122,12 @@ pub(crate) struct BlockLanczos<'a> {
     block: usize,
     tol: f64,
     locked: Mat<f64>,
-    /// M · locked.
+    /// M · locked (no columns when M is diagonal: formed when needed).
     locked_mass: Mat<f64>,
     purified: Mat<f64>,
     locked_theta: Vec<f64>,
     basis: Mat<f64>,
-    /// M · basis (the first `dim` columns are valid).
+    /// M · basis (the first `dim` columns are valid; none when M is diagonal).
     basis_mass: Mat<f64>,
     dim: usize,
     t: Mat<f64>,
@@ -292,11 +292,17 @@ impl<'a> BlockLanczos<'a> {
         want.div_ceil(p) * p
     }
 
+    /// Whether the basis and the locked modes keep their M-images (M not
+    /// diagonal).
+    fn images(&self) -> bool {
+        self.op.mass.needs_images()
+    }
+
     /// The locked modes with their M-images.
     fn locked_basis(&self) -> Basis<'_> {
         Basis {
             v: self.locked.as_ref(),
-            mv: self.locked_mass.as_ref(),
+            mv: self.images().then(|| self.locked_mass.as_ref()),
         }
     }
 
@@ -304,7 +310,7 @@ impl<'a> BlockLanczos<'a> {
     fn current_basis(&self, cols: usize) -> Basis<'_> {
         Basis {
             v: self.basis.get(.., ..cols),
-            mv: self.basis_mass.get(.., ..cols),
+            mv: self.images().then(|| self.basis_mass.get(.., ..cols)),
         }
     }
 
@@ -314,7 +320,12 @@ impl<'a> BlockLanczos<'a> {
     fn ensure_storage(&mut self, cols: usize) {
         if self.basis.ncols() < cols {
             let n = self.n();
-            for store in [&mut self.basis, &mut self.basis_mass] {
+            let images = self.images();
+            let stores = [
+                Some(&mut self.basis),
+                images.then_some(&mut self.basis_mass),
+            ];
+            for store in stores.into_iter().flatten() {
                 let mut grown = Mat::zeros(n, cols);
                 grown
                     .get_mut(.., ..self.dim)
@@ -339,9 +350,11 @@ impl<'a> BlockLanczos<'a> {
             "converge reserves the capacity"
         );
         self.basis.get_mut(.., j..j + pc).copy_from(&self.next);
-        self.basis_mass
-            .get_mut(.., j..j + pc)
-            .copy_from(&self.next_mass);
+        if self.images() {
+            self.basis_mass
+                .get_mut(.., j..j + pc)
+                .copy_from(&self.next_mass);
+        }
         let w = self.op.solve(self.next_mass.as_ref(), self.ws.get_mut());
         let o = orthonormalize(
             w,
@@ -372,7 +385,7 @@ impl<'a> BlockLanczos<'a> {
                 missing,
                 Some(Basis {
                     v: q.as_ref(),
-                    mv: mq.as_ref(),
+                    mv: Some(mq.as_ref()),
                 }),
             );
             let ws = self.ws.get_mut();
@@ -426,15 +439,17 @@ impl<'a> BlockLanczos<'a> {
     /// [`Self::converge`], and the basis is multiplied by the kept Ritz
     /// coefficients chunk by chunk of rows.
     fn lock_and_compress(&mut self, ritz: &Ritz, lock: &[usize], keep: &[usize]) {
-        let (d, par) = (self.dim, self.op.mass.par);
+        let (d, par, images) = (self.dim, self.op.mass.par, self.images());
         if !lock.is_empty() {
             let s = Mat::from_fn(d, lock.len(), |i, c| ritz.vectors[(i, lock[c])]);
             let v = self.basis.get(.., ..d);
-            let mv = self.basis_mass.get(.., ..d);
             let y = append_columns(&mut self.locked, lock.len());
             matmul(y, Accum::Replace, v, s.as_ref(), 1.0, par);
-            let my = append_columns(&mut self.locked_mass, lock.len());
-            matmul(my, Accum::Replace, mv, s.as_ref(), 1.0, par);
+            if images {
+                let mv = self.basis_mass.get(.., ..d);
+                let my = append_columns(&mut self.locked_mass, lock.len());
+                matmul(my, Accum::Replace, mv, s.as_ref(), 1.0, par);
+            }
             let mut yp = append_columns(&mut self.purified, lock.len());
             matmul(yp.as_mut(), Accum::Replace, v, s.as_ref(), 1.0, par);
             if self.next.ncols() > 0 {
@@ -450,7 +465,11 @@ impl<'a> BlockLanczos<'a> {
                 .extend(lock.iter().map(|&l| ritz.theta[l]));
         }
         let s = Mat::from_fn(d, keep.len(), |i, c| ritz.vectors[(i, keep[c])]);
-        for store in [&mut self.basis, &mut self.basis_mass] {
+        let stores = [
+            Some(&mut self.basis),
+            images.then_some(&mut self.basis_mass),
+        ];
+        for store in stores.into_iter().flatten() {
             compress_in_place(store.get_mut(.., ..d), s.as_ref(), par);
         }
         self.dim = keep.len();
@@ -491,7 +510,13 @@ impl<'a> BlockLanczos<'a> {
             self.fresh_start();
         }
         // the locked modes grow in place (appending by copying held two copies)
-        for store in [&mut self.locked, &mut self.locked_mass, &mut self.purified] {
+        let images = self.images();
+        let stores = [
+            Some(&mut self.locked),
+            images.then_some(&mut self.locked_mass),
+            Some(&mut self.purified),
+        ];
+        for store in stores.into_iter().flatten() {
             store.reserve(store.nrows(), want);
         }
         loop {

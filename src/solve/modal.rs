@@ -14,7 +14,7 @@ use super::factor::{ShiftedFactor, SymbolicPencil};
 use super::lanczos::{BlockLanczos, ShiftInvert, Stop, SCALE_GAP};
 use super::options::ModalOptions;
 use super::ordering::OrderingKind;
-use super::ortho::Mass;
+use super::ortho::{diagonal_of, Mass};
 use super::verify::{norm_1, rayleigh_ritz, Norms, RitzModes};
 
 /// Default negative shift σ = −`DEFAULT_SHIFT`·ρ, ρ = tr K / tr M.
@@ -187,6 +187,7 @@ pub fn solve_modes_with(
     let nonzero = Pencil {
         k: without_zeros(k.as_ref()),
         m: without_zeros(m.as_ref()),
+        m_diagonal: diagonal_of(m.as_ref()),
     };
     let mut solver = Solver::new(pencil, k.as_ref(), m.as_ref(), &nonzero, opts, progress)?;
     let mut solution = solver.run()?;
@@ -207,6 +208,8 @@ enum Engine<'a> {
 struct Pencil {
     k: Option<SparseColMat<usize, f64>>,
     m: Option<SparseColMat<usize, f64>>,
+    /// M's diagonal when M is diagonal ([`Mass::diagonal`]).
+    m_diagonal: Option<Vec<f64>>,
 }
 
 struct Solver<'a> {
@@ -455,6 +458,7 @@ impl<'a> Solver<'a> {
         let t_iter = Instant::now();
         let mass = Mass {
             m: self.products().1,
+            diagonal: self.nonzero.m_diagonal.as_deref(),
             par: opts.par,
         };
         let mut engine = if self.stats.dense {

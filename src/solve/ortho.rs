@@ -24,13 +24,39 @@ use super::workspace::Workspace;
 const DROP: f64 = 1e-10;
 
 /// `x ↦ Mx` with the parallelism of the solve.
+///
+/// A diagonal M (lumped shell and beam masses) is also kept as its diagonal:
+/// its images are then formed row by row when needed, and no basis needs
+/// its M-image stored ([`Basis::mv`]), which for the 3M-DOF shell benchmark
+/// is 1.6 GB of Lanczos storage.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Mass<'a> {
     pub m: SparseColMatRef<'a, usize, f64>,
+    pub diagonal: Option<&'a [f64]>,
     pub par: Par,
 }
 
+/// The diagonal of `m` when it has no nonzero entry off it.
+pub(crate) fn diagonal_of(m: SparseColMatRef<'_, usize, f64>) -> Option<Vec<f64>> {
+    let mut d = vec![0.0; m.ncols()];
+    for (j, dj) in d.iter_mut().enumerate() {
+        for (i, &v) in m.row_idx_of_col(j).zip(m.val_of_col(j)) {
+            if i == j {
+                *dj += v;
+            } else if v != 0.0 {
+                return None;
+            }
+        }
+    }
+    Some(d)
+}
+
 impl Mass<'_> {
+    /// Whether bases must carry their M-images (M is not diagonal).
+    pub fn needs_images(&self) -> bool {
+        self.diagonal.is_none()
+    }
+
     #[cfg(test)]
     pub fn apply(&self, x: MatRef<'_, f64>) -> Mat<f64> {
         super::block_product::symmetric_times(self.m, x, self.par)
@@ -45,16 +71,50 @@ impl Mass<'_> {
 
     /// `y ← M x`.
     fn image_into(&self, x: MatRef<'_, f64>, y: &mut Mat<f64>, ws: &mut Workspace) {
-        symmetric_times_into(self.m, x, y.as_mut(), self.par, &mut ws.panels);
+        match self.diagonal {
+            Some(d) => {
+                for j in 0..x.ncols() {
+                    let (xj, yj) = (x.col(j), y.col_mut(j));
+                    for ((yi, &xi), &di) in yj.iter_mut().zip(xj.iter()).zip(d) {
+                        *yi = di * xi;
+                    }
+                }
+            }
+            None => symmetric_times_into(self.m, x, y.as_mut(), self.par, &mut ws.panels),
+        }
+    }
+
+    /// `M w` after a projection `w ← w − Σ b h_b`: for a diagonal M formed
+    /// anew (exact, and cheaper than the update), otherwise updated from
+    /// the bases' images, `M w ← M w − Σ (M b) h_b`, without a product.
+    fn refresh_image(
+        &self,
+        mw: &mut Mat<f64>,
+        w: MatRef<'_, f64>,
+        bases: &[Basis<'_>],
+        h: &[Mat<f64>],
+        ws: &mut Workspace,
+    ) {
+        if self.diagonal.is_some() {
+            return self.image_into(w, mw, ws);
+        }
+        for (b, h) in bases.iter().zip(h) {
+            if b.v.ncols() > 0 {
+                let mv =
+                    b.mv.expect("a basis carries its M-image when M is not diagonal");
+                matmul(mw.as_mut(), Accum::Add, mv, h.as_ref(), -1.0, self.par);
+            }
+        }
     }
 }
 
-/// M-orthonormal columns `v` with their image `mv = M v`, so that the projections of
+/// M-orthonormal columns `v` with their image `mv = M v` (unless M is
+/// diagonal, [`Mass::needs_images`]), so that the projections of
 /// [`orthonormalize`] can update `M w` without another product with M.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Basis<'a> {
     pub v: MatRef<'a, f64>,
-    pub mv: MatRef<'a, f64>,
+    pub mv: Option<MatRef<'a, f64>>,
 }
 
 /// Result of [`orthonormalize`]: `w = Σ_b bases[b]·coef[b] + q·r` with
@@ -98,7 +158,7 @@ pub(crate) fn orthonormalize(
     let mut coef = project_out(&mut w, mw.as_ref(), bases, par);
     mass.image_into(w.as_ref(), &mut mw, ws);
     let second = project_out(&mut w, mw.as_ref(), bases, par);
-    update_image(&mut mw, bases, &second, par);
+    mass.refresh_image(&mut mw, w.as_ref(), bases, &second, ws);
     for (c, h) in coef.iter_mut().zip(second) {
         *c += h;
     }
@@ -115,7 +175,7 @@ pub(crate) fn orthonormalize(
     }
     let (mut q, mut mq, r1) = (first.q, first.mq, first.r);
     let h = project_out(&mut q, mq.as_ref(), bases, par);
-    update_image(&mut mq, bases, &h, par);
+    mass.refresh_image(&mut mq, q.as_ref(), bases, &h, ws);
     for (c, h) in coef.iter_mut().zip(h) {
         matmul(c.as_mut(), Accum::Add, h.as_ref(), r1.as_ref(), 1.0, par);
     }
@@ -154,15 +214,6 @@ fn project_out(
         }
     }
     h
-}
-
-/// `M w ← M w − Σ (M b) h_b`: the image of a [`project_out`] step.
-fn update_image(mw: &mut Mat<f64>, bases: &[Basis<'_>], h: &[Mat<f64>], par: Par) {
-    for (b, h) in bases.iter().zip(h) {
-        if b.v.ncols() > 0 {
-            matmul(mw.as_mut(), Accum::Add, b.mv, h.as_ref(), -1.0, par);
-        }
-    }
 }
 
 fn column_m_norms(w: MatRef<'_, f64>, mw: MatRef<'_, f64>) -> Vec<f64> {
@@ -261,37 +312,63 @@ mod tests {
     fn cgs2_svqb_gives_m_orthonormal_block_and_drops_dependent_columns() {
         let n = 60;
         let m = diag_mass(n);
-        let mass = Mass {
-            m: m.as_ref(),
-            par: Par::Seq,
-        };
-        let basis0 = Mat::from_fn(n, 4, |i, j| ((i * 7 + j * 13) % 11) as f64 - 5.0);
-        let mut ws = Workspace::new(n);
-        let b = orthonormalize(basis0, &[], mass, &mut ws);
-        let base = Basis {
-            v: b.q.as_ref(),
-            mv: b.mq.as_ref(),
-        };
-        assert_eq!(b.q.ncols(), 4);
-        // block with a column that is a combination of the basis and one duplicate
-        let mut w = Mat::from_fn(n, 3, |i, j| ((i * 3 + j * 5) % 7) as f64 + 0.1 * i as f64);
-        for i in 0..n {
-            w[(i, 1)] = b.q[(i, 0)] - 2.0 * b.q[(i, 2)];
-            w[(i, 2)] = 3.0 * w[(i, 0)];
+        let d = diagonal_of(m.as_ref()).expect("diagonal");
+        // the same M as a sparse matrix (bases carry images) and as its diagonal
+        for diagonal in [None, Some(&d[..])] {
+            let mass = Mass {
+                m: m.as_ref(),
+                diagonal,
+                par: Par::Seq,
+            };
+            orthonormalizes_and_drops_dependent_columns(mass, n);
         }
-        let o = orthonormalize(w.clone(), &[base], mass, &mut ws);
-        // the returned image is M q
-        assert!((&o.mq - mass.apply(o.q.as_ref())).norm_max() < 1e-12);
-        assert_eq!(o.q.ncols(), 1);
-        let mq = mass.apply(o.q.as_ref());
-        let g = o.q.transpose() * &mq;
-        assert!((g[(0, 0)] - 1.0).abs() < 1e-14);
-        let cross = b.q.transpose() * &mq;
-        assert!(cross.norm_max() < 1e-14);
-        // reconstruction w = B coef + q r
-        let rec = &b.q * &o.coef[0] + &o.q * &o.r;
-        let mdiff = mass.apply((&rec - &w).as_ref());
-        let err = ((&rec - &w).transpose() * &mdiff).norm_max().sqrt();
-        assert!(err < 1e-12 * w.norm_max(), "reconstruction error {err}");
+    }
+
+    #[test]
+    fn a_mass_with_an_off_diagonal_entry_has_no_diagonal_form() {
+        let t = [
+            Triplet::new(0, 0, 2.0),
+            Triplet::new(1, 1, 3.0),
+            Triplet::new(0, 1, 0.0),
+            Triplet::new(1, 0, 0.0),
+        ];
+        let stored_zeros = SparseColMat::try_new_from_triplets(2, 2, &t).unwrap();
+        assert_eq!(diagonal_of(stored_zeros.as_ref()), Some(vec![2.0, 3.0]));
+        let t = [t[0], t[1], Triplet::new(0, 1, 0.5), Triplet::new(1, 0, 0.5)];
+        let coupled = SparseColMat::try_new_from_triplets(2, 2, &t).unwrap();
+        assert_eq!(diagonal_of(coupled.as_ref()), None);
+    }
+
+    fn orthonormalizes_and_drops_dependent_columns(mass: Mass<'_>, n: usize) {
+        {
+            let basis0 = Mat::from_fn(n, 4, |i, j| ((i * 7 + j * 13) % 11) as f64 - 5.0);
+            let mut ws = Workspace::new(n);
+            let b = orthonormalize(basis0, &[], mass, &mut ws);
+            let base = Basis {
+                v: b.q.as_ref(),
+                mv: mass.needs_images().then(|| b.mq.as_ref()),
+            };
+            assert_eq!(b.q.ncols(), 4);
+            // block with a column that is a combination of the basis and one duplicate
+            let mut w = Mat::from_fn(n, 3, |i, j| ((i * 3 + j * 5) % 7) as f64 + 0.1 * i as f64);
+            for i in 0..n {
+                w[(i, 1)] = b.q[(i, 0)] - 2.0 * b.q[(i, 2)];
+                w[(i, 2)] = 3.0 * w[(i, 0)];
+            }
+            let o = orthonormalize(w.clone(), &[base], mass, &mut ws);
+            // the returned image is M q
+            assert!((&o.mq - mass.apply(o.q.as_ref())).norm_max() < 1e-12);
+            assert_eq!(o.q.ncols(), 1);
+            let mq = mass.apply(o.q.as_ref());
+            let g = o.q.transpose() * &mq;
+            assert!((g[(0, 0)] - 1.0).abs() < 1e-14);
+            let cross = b.q.transpose() * &mq;
+            assert!(cross.norm_max() < 1e-14);
+            // reconstruction w = B coef + q r
+            let rec = &b.q * &o.coef[0] + &o.q * &o.r;
+            let mdiff = mass.apply((&rec - &w).as_ref());
+            let err = ((&rec - &w).transpose() * &mdiff).norm_max().sqrt();
+            assert!(err < 1e-12 * w.norm_max(), "reconstruction error {err}");
+        }
     }
 }
