@@ -29,16 +29,12 @@
 use std::cell::RefCell;
 
 use faer::linalg::matmul::matmul;
-use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
+use faer::{Accum, Mat, MatMut, MatRef, Side};
 
 use super::error::ModalError;
 use super::factor::ShiftedFactor;
-use super::ortho::{orthonormalize, Basis, Mass};
+use super::ortho::{change_basis_in_place, orthonormalize, Basis, Mass};
 use super::workspace::Workspace;
-
-/// Rows per chunk of the in-place thick-restart product (a chunk of the
-/// basis and its product stay in cache).
-const COMPRESS_ROWS: usize = 1024;
 
 /// θ ratio from which converged leading Ritz values are locked at once
 /// followed by a fresh restart (see [`BlockLanczos::converge`]).
@@ -84,6 +80,16 @@ impl<'a> ShiftInvert<'a> {
     fn solve(&mut self, mx: MatRef<'_, f64>, ws: &mut Workspace) -> Mat<f64> {
         let mut w = ws.block(mx.ncols());
         w.copy_from(mx);
+        self.solve_in_place(w, ws)
+    }
+
+    /// `A x`, forming `M x` in the block that is then solved.
+    fn apply(&mut self, x: MatRef<'_, f64>, ws: &mut Workspace) -> Mat<f64> {
+        let mx = self.mass.image(x, ws);
+        self.solve_in_place(mx, ws)
+    }
+
+    fn solve_in_place(&mut self, mut w: Mat<f64>, ws: &mut Workspace) -> Mat<f64> {
         self.factor()
             .solve_in_place_with(w.as_mut(), self.mass.par, &mut ws.panels);
         self.applications += w.ncols();
@@ -132,6 +138,7 @@ pub(crate) struct BlockLanczos<'a> {
     dim: usize,
     t: Mat<f64>,
     next: Mat<f64>,
+    /// M · next (no columns when M is diagonal).
     next_mass: Mat<f64>,
     /// `C` of `A V = V T + Q C` (`Q` = `next`): nonzero in the last block's
     /// columns after a block step, in every kept column after a thick restart.
@@ -252,11 +259,17 @@ impl<'a> BlockLanczos<'a> {
         self.restarts += 1;
     }
 
-    /// Installs the next block, the previous one going back to the workspace.
+    /// Installs the next block, the previous one going back to the
+    /// workspace; its M-image is kept only when M is not diagonal.
     fn set_next(&mut self, q: Mat<f64>, mq: Mat<f64>) {
+        let images = self.images();
         let ws = self.ws.get_mut();
         ws.give(std::mem::replace(&mut self.next, q));
-        ws.give(std::mem::replace(&mut self.next_mass, mq));
+        if images {
+            ws.give(std::mem::replace(&mut self.next_mass, mq));
+        } else {
+            ws.give(mq);
+        }
     }
 
     /// `A·random`, M-orthonormalised against the locked modes, the basis and
@@ -271,10 +284,8 @@ impl<'a> BlockLanczos<'a> {
                 .iter_mut()
                 .for_each(|v| *v = self.rng.uniform());
         }
-        let mz = self.op.mass.image(z.as_ref(), ws);
-        let w = self.op.solve(mz.as_ref(), ws);
+        let w = self.op.apply(z.as_ref(), ws);
         ws.give(z);
-        ws.give(mz);
         let mut bases = vec![self.locked_basis(), self.current_basis(self.dim)];
         if let Some(e) = extra {
             bases.push(e);
@@ -355,7 +366,11 @@ impl<'a> BlockLanczos<'a> {
                 .get_mut(.., j..j + pc)
                 .copy_from(&self.next_mass);
         }
-        let w = self.op.solve(self.next_mass.as_ref(), self.ws.get_mut());
+        let w = if self.images() {
+            self.op.solve(self.next_mass.as_ref(), self.ws.get_mut())
+        } else {
+            self.op.apply(self.next.as_ref(), self.ws.get_mut())
+        };
         let o = orthonormalize(
             w,
             &[self.locked_basis(), self.current_basis(j + pc)],
@@ -470,7 +485,7 @@ impl<'a> BlockLanczos<'a> {
             images.then_some(&mut self.basis_mass),
         ];
         for store in stores.into_iter().flatten() {
-            compress_in_place(store.get_mut(.., ..d), s.as_ref(), par);
+            change_basis_in_place(store.get_mut(.., ..d), s.as_ref(), par);
         }
         self.dim = keep.len();
         let d = self.dim;
@@ -621,32 +636,6 @@ fn append_columns(store: &mut Mat<f64>, cols: usize) -> MatMut<'_, f64> {
     let (n, old) = (store.nrows(), store.ncols());
     store.resize_with(n, old + cols, |_, _| 0.0);
     store.get_mut(.., old..)
-}
-
-/// `V ← V S` in place for `V` n × d and `S` d × k, k ≤ d: the first k
-/// columns of `v` are overwritten. Each row of the product depends on the
-/// same row of `V` only, so it is formed a chunk of rows at a time.
-fn compress_in_place(mut v: MatMut<'_, f64>, s: MatRef<'_, f64>, par: Par) {
-    let (n, k) = (v.nrows(), s.ncols());
-    debug_assert!(k <= v.ncols() && s.nrows() == v.ncols());
-    let mut chunk = Mat::zeros(COMPRESS_ROWS.min(n), k);
-    let mut start = 0;
-    while start < n {
-        let rows = COMPRESS_ROWS.min(n - start);
-        let mut c = chunk.get_mut(..rows, ..);
-        matmul(
-            c.as_mut(),
-            Accum::Replace,
-            v.as_ref().get(start..start + rows, ..),
-            s,
-            1.0,
-            par,
-        );
-        v.as_mut()
-            .get_mut(start..start + rows, ..k)
-            .copy_from(c.as_ref());
-        start += rows;
-    }
 }
 
 fn concat(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {

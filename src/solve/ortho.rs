@@ -14,7 +14,7 @@
 
 use faer::linalg::matmul::matmul;
 use faer::sparse::SparseColMatRef;
-use faer::{Accum, Mat, MatRef, Par, Side};
+use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
 
 use super::block_product::symmetric_times_into;
 use super::workspace::Workspace;
@@ -145,7 +145,7 @@ const CLEANUP_GROWTH: f64 = 100.0;
 /// larger original); the second pass and the clean-up remove only rounding-level
 /// components, so `M w` is updated there from the bases' images.
 ///
-/// `w` goes back to `ws`, and the returned `q` and `mq` are blocks of it.
+/// `q` is formed in the storage of `w` and `mq` in a block of `ws`.
 pub(crate) fn orthonormalize(
     mut w: Mat<f64>,
     bases: &[Basis<'_>],
@@ -162,30 +162,26 @@ pub(crate) fn orthonormalize(
     for (c, h) in coef.iter_mut().zip(second) {
         *c += h;
     }
-    let first = svqb(w.as_ref(), mw.as_ref(), &before, par, ws);
-    ws.give(w);
-    ws.give(mw);
+    let first = svqb(&mut w, &mut mw, &before, par);
     if first.growth <= CLEANUP_GROWTH {
         return Orthonormalized {
-            q: first.q,
-            mq: first.mq,
+            q: w,
+            mq: mw,
             coef,
             r: first.r,
         };
     }
-    let (mut q, mut mq, r1) = (first.q, first.mq, first.r);
+    let (mut q, mut mq, r1) = (w, mw, first.r);
     let h = project_out(&mut q, mq.as_ref(), bases, par);
     mass.refresh_image(&mut mq, q.as_ref(), bases, &h, ws);
     for (c, h) in coef.iter_mut().zip(h) {
         matmul(c.as_mut(), Accum::Add, h.as_ref(), r1.as_ref(), 1.0, par);
     }
     let ones = vec![1.0; q.ncols()];
-    let second = svqb(q.as_ref(), mq.as_ref(), &ones, par, ws);
-    ws.give(q);
-    ws.give(mq);
+    let second = svqb(&mut q, &mut mq, &ones, par);
     Orthonormalized {
-        q: second.q,
-        mq: second.mq,
+        q,
+        mq,
         coef,
         r: &second.r * &r1,
     }
@@ -224,27 +220,19 @@ fn column_m_norms(w: MatRef<'_, f64>, mw: MatRef<'_, f64>) -> Vec<f64> {
 
 /// Result of [`svqb`].
 struct Svqb {
-    q: Mat<f64>,
-    mq: Mat<f64>,
     r: Mat<f64>,
     /// Bound of the factor by which the transform scales a column measured
     /// against its `reference` norm: `max_j reference_j·d_j / √λ_min`.
     growth: f64,
 }
 
-/// SVQB: `G = wᵀMw`, scaled to unit diagonal, `G = UΛUᵀ`; returns
-/// `q = w D U Λ^{-1/2}` (kept directions only), `Mq`, `r` with `w ≈ q r`,
-/// and the growth of what `w` carried relative to `reference`; `q` and `mq`
-/// are blocks of `ws`.
-fn svqb(
-    w: MatRef<'_, f64>,
-    mw: MatRef<'_, f64>,
-    reference: &[f64],
-    par: Par,
-    ws: &mut Workspace,
-) -> Svqb {
+/// SVQB: `G = wᵀMw`, scaled to unit diagonal, `G = UΛUᵀ`; replaces `w` by
+/// `q = w D U Λ^{-1/2}` (kept directions only) and `mw` by `Mq`, in place,
+/// and returns `r` with `w ≈ q r` and the growth of what `w` carried
+/// relative to `reference`.
+fn svqb(w: &mut Mat<f64>, mw: &mut Mat<f64>, reference: &[f64], par: Par) -> Svqb {
     let p = w.ncols();
-    let g = w.transpose() * mw;
+    let g = w.transpose() * &*mw;
     let d: Vec<f64> = (0..p)
         .map(|j| {
             let nj = g[(j, j)].max(0.0).sqrt();
@@ -276,11 +264,11 @@ fn svqb(
             0.0
         }
     });
-    let mut q = ws.block(k);
-    let mut mq = ws.block(k);
-    if k > 0 {
-        matmul(q.as_mut(), Accum::Replace, w, z.as_ref(), 1.0, par);
-        matmul(mq.as_mut(), Accum::Replace, mw, z.as_ref(), 1.0, par);
+    for block in [&mut *w, &mut *mw] {
+        if k > 0 {
+            change_basis_in_place(block.as_mut(), z.as_ref(), par);
+        }
+        block.truncate(block.nrows(), k);
     }
     let lambda_min = keep
         .iter()
@@ -292,7 +280,32 @@ fn svqb(
     } else {
         0.0
     };
-    Svqb { q, mq, r, growth }
+    Svqb { r, growth }
+}
+
+/// Rows per chunk of [`change_basis_in_place`] (a chunk of the block and of
+/// its product stay in cache).
+const CHUNK_ROWS: usize = 1024;
+
+/// `V ← V S` in place for `V` n × d and `S` d × k, k ≤ d: the first k
+/// columns of `v` are overwritten. Each row of the product depends on the
+/// same row of `V` only, so it is formed a chunk of rows at a time, and no
+/// second n-row block is needed.
+pub(crate) fn change_basis_in_place(mut v: MatMut<'_, f64>, s: MatRef<'_, f64>, par: Par) {
+    let (n, k) = (v.nrows(), s.ncols());
+    debug_assert!(k <= v.ncols() && s.nrows() == v.ncols());
+    let mut chunk = Mat::zeros(CHUNK_ROWS.min(n), k);
+    let mut start = 0;
+    while start < n {
+        let rows = CHUNK_ROWS.min(n - start);
+        let mut c = chunk.get_mut(..rows, ..);
+        let input = v.as_ref().get(start..start + rows, ..);
+        matmul(c.as_mut(), Accum::Replace, input, s, 1.0, par);
+        v.as_mut()
+            .get_mut(start..start + rows, ..k)
+            .copy_from(c.as_ref());
+        start += rows;
+    }
 }
 
 #[cfg(test)]
