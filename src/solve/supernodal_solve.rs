@@ -28,19 +28,19 @@ use super::panels::{row, row_mut, run, PanelKernel, PANEL};
 /// rhs[fwd[i]]), `scale` is the diagonal S in original order. The panel is
 /// one of `scratch`'s.
 pub(crate) fn solve_scaled(
-    symbolic: &SymbolicSupernodalCholesky<usize>,
+    symbolic: &SymbolicSupernodalCholesky<u32>,
     values: &[f64],
-    perm: Option<PermRef<'_, usize>>,
+    perm: Option<PermRef<'_, u32>>,
     scale: &[f64],
     mut rhs: MatMut<'_, f64>,
     scratch: &mut PanelScratch,
 ) {
     let (n, k) = (rhs.nrows(), rhs.ncols());
-    let identity: Vec<usize>;
-    let fwd: &[usize] = match perm {
+    let identity: Vec<u32>;
+    let fwd: &[u32] = match perm {
         Some(p) => p.arrays().0,
         None => {
-            identity = (0..n).collect();
+            identity = (0..n as u32).collect();
             &identity
         }
     };
@@ -51,6 +51,7 @@ pub(crate) fn solve_scaled(
         for c in 0..w {
             let col = rhs.as_ref().col(start + c);
             for (i, &f) in fwd.iter().enumerate() {
+                let f = f as usize;
                 x[i * w + c] = scale[f] * col[f];
             }
         }
@@ -58,6 +59,7 @@ pub(crate) fn solve_scaled(
         for c in 0..w {
             let mut col = rhs.as_mut().col_mut(start + c);
             for (i, &f) in fwd.iter().enumerate() {
+                let f = f as usize;
                 col[f] = scale[f] * x[i * w + c];
             }
         }
@@ -70,7 +72,7 @@ pub(crate) fn solve_scaled(
 struct Supernode<'a> {
     start: usize,
     size: usize,
-    pattern: &'a [usize],
+    pattern: &'a [u32],
     values: &'a [f64],
 }
 
@@ -85,12 +87,12 @@ impl Supernode<'_> {
     /// diagonal block, then the pattern.
     #[inline(always)]
     fn rows_below(&self, r: usize) -> impl Iterator<Item = usize> + '_ {
-        (self.start + r..self.start + self.size).chain(self.pattern.iter().copied())
+        (self.start + r..self.start + self.size).chain(self.pattern.iter().map(|&i| i as usize))
     }
 }
 
 fn supernodes<'a>(
-    symbolic: &'a SymbolicSupernodalCholesky<usize>,
+    symbolic: &'a SymbolicSupernodalCholesky<u32>,
     values: &'a [f64],
 ) -> impl DoubleEndedIterator<Item = Supernode<'a>> {
     let (begin, end) = (symbolic.supernode_begin(), symbolic.supernode_end());
@@ -98,10 +100,10 @@ fn supernodes<'a>(
     (0..symbolic.n_supernodes()).map(move |s| {
         let node = symbolic.supernode(s);
         Supernode {
-            start: begin[s],
-            size: end[s] - begin[s],
+            start: begin[s] as usize,
+            size: (end[s] - begin[s]) as usize,
             pattern: node.pattern(),
-            values: &values[val_ptr[s]..val_ptr[s + 1]],
+            values: &values[val_ptr[s] as usize..val_ptr[s + 1] as usize],
         }
     })
 }
@@ -112,7 +114,7 @@ const COLUMNS: usize = 4;
 
 /// L D Lᵀ x = b in place on a row-major panel.
 struct Substitution<'a> {
-    symbolic: &'a SymbolicSupernodalCholesky<usize>,
+    symbolic: &'a SymbolicSupernodalCholesky<u32>,
     values: &'a [f64],
 }
 
@@ -125,7 +127,7 @@ impl PanelKernel for Substitution<'_> {
 
 #[inline(always)]
 fn substitute<const W: usize>(
-    symbolic: &SymbolicSupernodalCholesky<usize>,
+    symbolic: &SymbolicSupernodalCholesky<u32>,
     values: &[f64],
     x: &mut [f64],
 ) {
