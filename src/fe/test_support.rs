@@ -16,11 +16,15 @@ pub fn solve_prescribed(
         u[i] = v;
     }
     let kff = DMatrix::from_fn(free.len(), free.len(), |i, j| k[(free[i], free[j])]);
+    // in DOF order: a HashMap's order changed the rounding of this sum from run to run, and
+    // the patch tests' conditioning turned that into errors of 3e-10 to 1e-9
+    let mut prescribed: Vec<(usize, f64)> = fixed.iter().map(|(&j, &v)| (j, v)).collect();
+    prescribed.sort_unstable_by_key(|&(j, _)| j);
     let rhs = DVector::from_fn(free.len(), |i, _| {
         f[free[i]]
-            - fixed
+            - prescribed
                 .iter()
-                .map(|(&j, &v)| k[(free[i], j)] * v)
+                .map(|&(j, v)| k[(free[i], j)] * v)
                 .sum::<f64>()
     });
     let uf = kff

@@ -133,7 +133,7 @@ impl PanelKernel for Gather<'_> {
 /// saves reading). The assembly stores element matrices with their full DOF
 /// pattern, and a consistent solid mass couples only equal components: two
 /// thirds of M's stored entries are zero, and a product reads every stored
-/// entry; K has next to none.
+/// entry.
 pub(crate) fn without_zeros(
     a: SparseColMatRef<'_, usize, f64>,
 ) -> Option<SparseColMat<usize, f64>> {

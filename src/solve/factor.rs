@@ -35,6 +35,7 @@ use faer::sparse::linalg::cholesky::{
     SymbolicCholeskyRaw, SymmetricOrdering,
 };
 use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::FaerError;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
@@ -123,8 +124,16 @@ impl SymbolicPencil {
             OrderingChoice::Auto => n >= metis_min_dofs,
         };
         let analyse = |ord: SymmetricOrdering<'_, FactorIndex>| {
-            factorize_symbolic_cholesky(lower.as_ref(), Side::Lower, ord, params)
-                .map_err(|e| ModalError::Ordering(format!("{e:?}")))
+            factorize_symbolic_cholesky(lower.as_ref(), Side::Lower, ord, params).map_err(|e| {
+                ModalError::Ordering(match e {
+                    FaerError::IndexOverflow => {
+                        "the factor would exceed 2^32 entries, the limit of the factorization's \
+                         32-bit indices"
+                            .into()
+                    }
+                    e => format!("{e:?}"),
+                })
+            })
         };
         let on_points = |(fwd, inv): Permutation| {
             // n fits: lower_triangle checked it
@@ -140,11 +149,11 @@ impl SymbolicPencil {
             let points = PointGraph::new(union);
             let metis = on_points(points.metis()?)?;
             if ordering == OrderingChoice::Auto {
-                let amd = on_points(points.amd()?)?;
-                if amd.len_val() < metis.len_val() {
-                    (amd, OrderingKind::Amd)
-                } else {
-                    (metis, OrderingKind::Metis)
+                match on_points(points.amd()?) {
+                    Ok(amd) if amd.len_val() < metis.len_val() => (amd, OrderingKind::Amd),
+                    // larger, or too large for the 32-bit indices (AMD's factor at 3M shell
+                    // DOFs): no candidate
+                    _ => (metis, OrderingKind::Metis),
                 }
             } else {
                 (metis, OrderingKind::Metis)

@@ -55,7 +55,7 @@ pub(crate) enum Stop {
 #[derive(Debug)]
 pub(crate) struct ShiftInvert<'a> {
     /// `None` between [`BlockLanczos::release_operator`] and
-    /// [`BlockLanczos::fresh_start_with`].
+    /// [`BlockLanczos::resume`].
     factor: Option<ShiftedFactor<'a>>,
     mass: Mass<'a>,
     applications: usize,
@@ -212,18 +212,22 @@ impl<'a> BlockLanczos<'a> {
         self.released = true;
     }
 
-    /// Gives up the operator factorization and the basis storage, the
-    /// largest allocations of the iteration, so that the driver's Sturm
-    /// count can factor into the same memory; the locked modes stay. Only
-    /// [`Self::fresh_start_with`] resumes the iteration.
+    /// Gives up the operator factorization, the basis storage and the
+    /// locked modes — the iteration's whole memory but for θ — so that the
+    /// driver's Sturm count can factor into the same memory: the driver
+    /// holds the locked modes' Ritz vectors from its verification, which
+    /// span them. Only [`Self::resume`] goes on.
     pub fn release_operator(&mut self) -> ShiftedFactor<'a> {
         self.release_basis();
+        let n = self.n();
+        self.locked = Mat::zeros(n, 0);
+        self.locked_mass = Mat::zeros(n, 0);
+        self.purified = Mat::zeros(n, 0);
         self.op
             .factor
             .take()
             .expect("the operator is released once per Sturm count")
     }
-
     /// Whether the operator is installed (not released).
     pub fn has_operator(&self) -> bool {
         self.op.factor.is_some()
@@ -231,8 +235,19 @@ impl<'a> BlockLanczos<'a> {
 
     /// Installs `factor` as the operator (at the shift of the one
     /// released) and restarts as [`Self::fresh_start`] does.
-    pub fn fresh_start_with(&mut self, factor: ShiftedFactor<'a>) {
+    /// Goes on after [`Self::release_operator`]: `factor` (at the released
+    /// shift) is the operator again, the M-orthonormal Ritz vectors `x` of
+    /// the locked modes, with their `theta`, are locked again, and the
+    /// iteration restarts as [`Self::fresh_start`] does.
+    pub fn resume(&mut self, factor: ShiftedFactor<'a>, x: Mat<f64>, theta: Vec<f64>) {
         self.op.factor = Some(factor);
+        if self.images() {
+            let ws = self.ws.get_mut();
+            self.locked_mass = self.op.mass.image(x.as_ref(), ws);
+        }
+        self.purified = x.clone();
+        self.locked = x;
+        self.locked_theta = theta;
         self.fresh_start();
     }
 

@@ -184,10 +184,13 @@ pub fn solve_modes_with(
 ) -> Result<ModalSolution, ModalError> {
     let start = Instant::now();
     pencil.check_patterns(k.as_ref(), m.as_ref())?;
-    let nonzero = Pencil {
-        k: without_zeros(k.as_ref()),
-        m: without_zeros(m.as_ref()),
-        m_diagonal: diagonal_of(m.as_ref()),
+    let diagonal = diagonal_of(m.as_ref());
+    let nonzero = MassProducts {
+        pruned: diagonal
+            .is_none()
+            .then(|| without_zeros(m.as_ref()))
+            .flatten(),
+        diagonal,
     };
     let mut solver = Solver::new(pencil, k.as_ref(), m.as_ref(), &nonzero, opts, progress)?;
     let mut solution = solver.run()?;
@@ -202,21 +205,23 @@ enum Engine<'a> {
     Lanczos(Box<BlockLanczos<'a>>),
 }
 
-/// K and M without their stored zeros, for the products (the
-/// factorizations need the patterns the symbolic analysis was made for);
-/// `None` where the matrix itself serves (see [`without_zeros`]).
-struct Pencil {
-    k: Option<SparseColMat<usize, f64>>,
-    m: Option<SparseColMat<usize, f64>>,
-    /// M's diagonal when M is diagonal ([`Mass::diagonal`]).
-    m_diagonal: Option<Vec<f64>>,
+/// M for the products of the iteration (the factorizations need the
+/// patterns the symbolic analysis was made for): a diagonal M as its
+/// diagonal ([`Mass::diagonal`]), otherwise M without its stored zeros when
+/// it has many ([`without_zeros`]; two thirds of a consistent solid mass).
+/// K is multiplied only in the verification, a few panels of modes, and is
+/// not copied: a shell K is a third zeros, and its copy without them held
+/// 1.9 GB at 3M DOFs.
+struct MassProducts {
+    pruned: Option<SparseColMat<usize, f64>>,
+    diagonal: Option<Vec<f64>>,
 }
 
 struct Solver<'a> {
     pencil: &'a SymbolicPencil,
     k: SparseColMatRef<'a, usize, f64>,
     m: SparseColMatRef<'a, usize, f64>,
-    nonzero: &'a Pencil,
+    nonzero: &'a MassProducts,
     opts: &'a ModalOptions,
     progress: &'a dyn Fn(ModalProgress),
     rho: f64,
@@ -231,17 +236,15 @@ impl<'a> Solver<'a> {
         SparseColMatRef<'a, usize, f64>,
         SparseColMatRef<'a, usize, f64>,
     ) {
-        let pick = |pruned: &'a Option<SparseColMat<usize, f64>>, a| {
-            pruned.as_ref().map_or(a, |p| p.as_ref())
-        };
-        (pick(&self.nonzero.k, self.k), pick(&self.nonzero.m, self.m))
+        let m = self.nonzero.pruned.as_ref().map_or(self.m, |p| p.as_ref());
+        (self.k, m)
     }
 
     fn new(
         pencil: &'a SymbolicPencil,
         k: SparseColMatRef<'a, usize, f64>,
         m: SparseColMatRef<'a, usize, f64>,
-        nonzero: &'a Pencil,
+        nonzero: &'a MassProducts,
         opts: &'a ModalOptions,
         progress: &'a dyn Fn(ModalProgress),
     ) -> Result<Self, ModalError> {
@@ -458,7 +461,7 @@ impl<'a> Solver<'a> {
         let t_iter = Instant::now();
         let mass = Mass {
             m: self.products().1,
-            diagonal: self.nonzero.m_diagonal.as_deref(),
+            diagonal: self.nonzero.diagonal.as_deref(),
             par: opts.par,
         };
         let mut engine = if self.stats.dense {
@@ -615,12 +618,17 @@ impl<'a> Solver<'a> {
             // modes are missing (typically members of a cluster larger than
             // the block size): deflated restart from a new random block
             if let Engine::Lanczos(l) = &mut engine {
-                want = l.locked().1.len() + (expected - found);
                 if l.has_operator() {
                     l.fresh_start();
                 } else {
-                    l.fresh_start_with(self.factor(self.stats.shift, false)?);
+                    // the count took the iteration's memory: its locked modes come back
+                    // as the verified Ritz vectors, which span them
+                    let sigma = self.stats.shift;
+                    let theta = modes.lambda.iter().map(|&l| 1.0 / (l - sigma)).collect();
+                    let factor = self.factor(sigma, false)?;
+                    l.resume(factor, modes.x, theta);
                 }
+                want = l.locked().1.len() + (expected - found);
             }
         }
         Err(ModalError::SturmMismatch {
@@ -631,9 +639,10 @@ impl<'a> Solver<'a> {
     }
 
     /// The Sturm count at the cut above the returned modes. The Lanczos
-    /// iteration releases its operator first and the count factors into
-    /// that memory: peak memory holds one factor, not two (the rare deflated
-    /// restart after a mismatch refactors the operator).
+    /// iteration releases its operator and its locked modes first and the
+    /// count factors into that memory: peak memory holds one factor, not two,
+    /// and one copy of the modes (the rare deflated restart after a mismatch
+    /// refactors the operator and locks the verified modes again).
     fn cut_count(&mut self, cut: f64, engine: &mut Engine<'a>) -> Result<usize, ModalError> {
         let buffer = match engine {
             Engine::Lanczos(l) => l.release_operator().into_values(),
