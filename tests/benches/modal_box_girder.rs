@@ -4,7 +4,9 @@
 //!
 //! `cargo bench --bench modal_box_girder` runs the cases named in BENCH_CASES (comma separated,
 //! default "hex10k,hex100k,shell100k"); each case runs in its own process so that the peak memory
-//! (VmHWM) is its own. Figures go to docs/performance.md.
+//! (VmHWM) is its own. Figures go to docs/performance.md. BENCH_TRACE=1 prints the resident and
+//! peak memory at each phase change; BENCH_ORDERING (amd, metis), BENCH_BLOCK and BENCH_TOL
+//! override the ordering, the Lanczos block size and its tolerance.
 
 #[path = "process.rs"]
 mod process;
