@@ -524,6 +524,8 @@ fn lower_triangle(
             "the pencil's lower triangle ({n} DOFs) exceeds the factorization's 32-bit indices"
         ))
     };
+    // rows are below n: once n fits, each fits
+    FactorIndex::try_from(n).map_err(|_| too_big())?;
     let mut col_ptr = Vec::with_capacity(n + 1);
     let mut rows = Vec::new();
     col_ptr.push(0);
@@ -533,7 +535,6 @@ fn lower_triangle(
         rows.extend(below.iter().map(|&i| i as FactorIndex));
         col_ptr.push(FactorIndex::try_from(rows.len()).map_err(|_| too_big())?);
     }
-    FactorIndex::try_from(n).map_err(|_| too_big())?;
     Ok(SymbolicSparseColMat::new_checked(n, n, col_ptr, None, rows))
 }
 

@@ -340,22 +340,26 @@ impl<'a> BlockLanczos<'a> {
         }
     }
 
+    /// The basis and, when M is not diagonal, its M-images.
+    fn basis_stores(&mut self) -> impl Iterator<Item = &mut Mat<f64>> {
+        let images = self.images();
+        [
+            Some(&mut self.basis),
+            images.then_some(&mut self.basis_mass),
+        ]
+        .into_iter()
+        .flatten()
+    }
+
     /// Grows the basis storage to hold `cols` columns ([`Self::converge`]
     /// asks for the whole capacity at once: growing by one block per step
     /// copied, and page-faulted, the whole basis every step).
     fn ensure_storage(&mut self, cols: usize) {
         if self.basis.ncols() < cols {
-            let n = self.n();
-            let images = self.images();
-            let stores = [
-                Some(&mut self.basis),
-                images.then_some(&mut self.basis_mass),
-            ];
-            for store in stores.into_iter().flatten() {
+            let (n, dim) = (self.n(), self.dim);
+            for store in self.basis_stores() {
                 let mut grown = Mat::zeros(n, cols);
-                grown
-                    .get_mut(.., ..self.dim)
-                    .copy_from(store.get(.., ..self.dim));
+                grown.get_mut(.., ..dim).copy_from(store.get(.., ..dim));
                 *store = grown;
             }
             let mut t = Mat::zeros(cols, cols);
@@ -480,8 +484,9 @@ impl<'a> BlockLanczos<'a> {
                 let my = append_columns(&mut self.locked_mass, lock.len());
                 matmul(my, Accum::Replace, mv, s.as_ref(), 1.0, par);
             }
+            let nl = self.locked.ncols() - lock.len();
             let mut yp = append_columns(&mut self.purified, lock.len());
-            matmul(yp.as_mut(), Accum::Replace, v, s.as_ref(), 1.0, par);
+            yp.copy_from(self.locked.get(.., nl..));
             if self.next.ncols() > 0 {
                 // Ay = θy + Q C s  =>  purified x = Ay/θ = y + Q (C s)/θ
                 let mut c = &self.coupling * &s;
@@ -495,11 +500,7 @@ impl<'a> BlockLanczos<'a> {
                 .extend(lock.iter().map(|&l| ritz.theta[l]));
         }
         let s = Mat::from_fn(d, keep.len(), |i, c| ritz.vectors[(i, keep[c])]);
-        let stores = [
-            Some(&mut self.basis),
-            images.then_some(&mut self.basis_mass),
-        ];
-        for store in stores.into_iter().flatten() {
+        for store in self.basis_stores() {
             change_basis_in_place(store.get_mut(.., ..d), s.as_ref(), par);
         }
         self.dim = keep.len();

@@ -185,14 +185,21 @@ pub fn solve_modes_with(
     let start = Instant::now();
     pencil.check_patterns(k.as_ref(), m.as_ref())?;
     let diagonal = diagonal_of(m.as_ref());
-    let nonzero = MassProducts {
+    let mass_products = MassProducts {
         pruned: diagonal
             .is_none()
             .then(|| without_zeros(m.as_ref()))
             .flatten(),
         diagonal,
     };
-    let mut solver = Solver::new(pencil, k.as_ref(), m.as_ref(), &nonzero, opts, progress)?;
+    let mut solver = Solver::new(
+        pencil,
+        k.as_ref(),
+        m.as_ref(),
+        &mass_products,
+        opts,
+        progress,
+    )?;
     let mut solution = solver.run()?;
     solution.stats.seconds.analysis = pencil.seconds();
     solution.stats.seconds.total = start.elapsed().as_secs_f64() + pencil.seconds();
@@ -221,7 +228,7 @@ struct Solver<'a> {
     pencil: &'a SymbolicPencil,
     k: SparseColMatRef<'a, usize, f64>,
     m: SparseColMatRef<'a, usize, f64>,
-    nonzero: &'a MassProducts,
+    mass_products: &'a MassProducts,
     opts: &'a ModalOptions,
     progress: &'a dyn Fn(ModalProgress),
     rho: f64,
@@ -236,7 +243,11 @@ impl<'a> Solver<'a> {
         SparseColMatRef<'a, usize, f64>,
         SparseColMatRef<'a, usize, f64>,
     ) {
-        let m = self.nonzero.pruned.as_ref().map_or(self.m, |p| p.as_ref());
+        let m = self
+            .mass_products
+            .pruned
+            .as_ref()
+            .map_or(self.m, |p| p.as_ref());
         (self.k, m)
     }
 
@@ -244,7 +255,7 @@ impl<'a> Solver<'a> {
         pencil: &'a SymbolicPencil,
         k: SparseColMatRef<'a, usize, f64>,
         m: SparseColMatRef<'a, usize, f64>,
-        nonzero: &'a MassProducts,
+        mass_products: &'a MassProducts,
         opts: &'a ModalOptions,
         progress: &'a dyn Fn(ModalProgress),
     ) -> Result<Self, ModalError> {
@@ -288,7 +299,7 @@ impl<'a> Solver<'a> {
             pencil,
             k,
             m,
-            nonzero,
+            mass_products,
             opts,
             progress,
             rho,
@@ -461,7 +472,7 @@ impl<'a> Solver<'a> {
         let t_iter = Instant::now();
         let mass = Mass {
             m: self.products().1,
-            diagonal: self.nonzero.diagonal.as_deref(),
+            diagonal: self.mass_products.diagonal.as_deref(),
             par: opts.par,
         };
         let mut engine = if self.stats.dense {

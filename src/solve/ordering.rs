@@ -106,8 +106,6 @@ impl PointGraph {
         (fwd, inv)
     }
 
-    /// `METIS_NodeND` on the point graph weighted by supervariable size,
-    /// expanded to the DOFs.
     /// faer's AMD on the point graph (supervariable sizes are not weighed),
     /// expanded to DOFs.
     pub fn amd(&self) -> Result<Permutation, ModalError> {
@@ -129,6 +127,8 @@ impl PointGraph {
         Ok(self.expand(&perm))
     }
 
+    /// `METIS_NodeND` on the point graph weighted by supervariable size,
+    /// expanded to the DOFs.
     pub fn metis(&self) -> Result<Permutation, ModalError> {
         let too_big =
             |what: &str| ModalError::Ordering(format!("{what} exceeds METIS's 32-bit index"));

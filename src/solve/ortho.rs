@@ -145,7 +145,8 @@ const CLEANUP_GROWTH: f64 = 100.0;
 /// larger original); the second pass and the clean-up remove only rounding-level
 /// components, so `M w` is updated there from the bases' images.
 ///
-/// `q` is formed in the storage of `w` and `mq` in a block of `ws`.
+/// `q` and `mq` are formed in the storage of `w` and of its image (a block
+/// of `ws`).
 pub(crate) fn orthonormalize(
     mut w: Mat<f64>,
     bases: &[Basis<'_>],
@@ -353,35 +354,33 @@ mod tests {
     }
 
     fn orthonormalizes_and_drops_dependent_columns(mass: Mass<'_>, n: usize) {
-        {
-            let basis0 = Mat::from_fn(n, 4, |i, j| ((i * 7 + j * 13) % 11) as f64 - 5.0);
-            let mut ws = Workspace::new(n);
-            let b = orthonormalize(basis0, &[], mass, &mut ws);
-            let base = Basis {
-                v: b.q.as_ref(),
-                mv: mass.needs_images().then(|| b.mq.as_ref()),
-            };
-            assert_eq!(b.q.ncols(), 4);
-            // block with a column that is a combination of the basis and one duplicate
-            let mut w = Mat::from_fn(n, 3, |i, j| ((i * 3 + j * 5) % 7) as f64 + 0.1 * i as f64);
-            for i in 0..n {
-                w[(i, 1)] = b.q[(i, 0)] - 2.0 * b.q[(i, 2)];
-                w[(i, 2)] = 3.0 * w[(i, 0)];
-            }
-            let o = orthonormalize(w.clone(), &[base], mass, &mut ws);
-            // the returned image is M q
-            assert!((&o.mq - mass.apply(o.q.as_ref())).norm_max() < 1e-12);
-            assert_eq!(o.q.ncols(), 1);
-            let mq = mass.apply(o.q.as_ref());
-            let g = o.q.transpose() * &mq;
-            assert!((g[(0, 0)] - 1.0).abs() < 1e-14);
-            let cross = b.q.transpose() * &mq;
-            assert!(cross.norm_max() < 1e-14);
-            // reconstruction w = B coef + q r
-            let rec = &b.q * &o.coef[0] + &o.q * &o.r;
-            let mdiff = mass.apply((&rec - &w).as_ref());
-            let err = ((&rec - &w).transpose() * &mdiff).norm_max().sqrt();
-            assert!(err < 1e-12 * w.norm_max(), "reconstruction error {err}");
+        let basis0 = Mat::from_fn(n, 4, |i, j| ((i * 7 + j * 13) % 11) as f64 - 5.0);
+        let mut ws = Workspace::new(n);
+        let b = orthonormalize(basis0, &[], mass, &mut ws);
+        let base = Basis {
+            v: b.q.as_ref(),
+            mv: mass.needs_images().then(|| b.mq.as_ref()),
+        };
+        assert_eq!(b.q.ncols(), 4);
+        // block with a column that is a combination of the basis and one duplicate
+        let mut w = Mat::from_fn(n, 3, |i, j| ((i * 3 + j * 5) % 7) as f64 + 0.1 * i as f64);
+        for i in 0..n {
+            w[(i, 1)] = b.q[(i, 0)] - 2.0 * b.q[(i, 2)];
+            w[(i, 2)] = 3.0 * w[(i, 0)];
         }
+        let o = orthonormalize(w.clone(), &[base], mass, &mut ws);
+        // the returned image is M q
+        assert!((&o.mq - mass.apply(o.q.as_ref())).norm_max() < 1e-12);
+        assert_eq!(o.q.ncols(), 1);
+        let mq = mass.apply(o.q.as_ref());
+        let g = o.q.transpose() * &mq;
+        assert!((g[(0, 0)] - 1.0).abs() < 1e-14);
+        let cross = b.q.transpose() * &mq;
+        assert!(cross.norm_max() < 1e-14);
+        // reconstruction w = B coef + q r
+        let rec = &b.q * &o.coef[0] + &o.q * &o.r;
+        let mdiff = mass.apply((&rec - &w).as_ref());
+        let err = ((&rec - &w).transpose() * &mdiff).norm_max().sqrt();
+        assert!(err < 1e-12 * w.norm_max(), "reconstruction error {err}");
     }
 }
