@@ -17,7 +17,7 @@ use faer::sparse::{SparseColMat, SparseColMatRef, SymbolicSparseColMat};
 use faer::{MatMut, MatRef, Par};
 use rayon::prelude::*;
 
-use super::panels::{row, run, PanelKernel, PANEL};
+use super::panels::{madd, row, run, PanelKernel, PANEL};
 
 /// Output rows per parallel task (enough work to amortise scheduling).
 const ROWS_PER_TASK: usize = 4096;
@@ -43,13 +43,8 @@ pub(crate) struct PanelScratch {
 }
 
 impl PanelScratch {
-    /// One panel of `len` entries, contents arbitrary.
-    pub fn panel(&mut self, len: usize) -> &mut [f64] {
-        self.panels(len).0
-    }
-
     /// The two panels of `len` entries, contents arbitrary.
-    fn panels(&mut self, len: usize) -> (&mut [f64], &mut [f64]) {
+    pub(crate) fn panels(&mut self, len: usize) -> (&mut [f64], &mut [f64]) {
         for p in [&mut self.input, &mut self.output] {
             if p.len() < len {
                 p.resize(len, 0.0);
@@ -79,18 +74,18 @@ pub(crate) fn symmetric_times_into(
                 input[i * w + c] = *v;
             }
         }
-        let gather = Gather { a, input, first: 0 };
+        let mut gather = Gather { a, input, first: 0 };
         match par {
-            Par::Seq => run(&gather, w, output),
+            Par::Seq => run(&mut gather, w, output),
             Par::Rayon(_) => output
                 .par_chunks_mut(ROWS_PER_TASK * w)
                 .enumerate()
                 .for_each(|(t, chunk)| {
-                    let part = Gather {
+                    let mut part = Gather {
                         first: t * ROWS_PER_TASK,
                         ..gather
                     };
-                    run(&part, w, chunk)
+                    run(&mut part, w, chunk)
                 }),
         }
         for c in 0..w {
@@ -112,7 +107,7 @@ struct Gather<'a> {
 
 impl PanelKernel for Gather<'_> {
     #[inline(always)]
-    fn run<const W: usize>(&self, output: &mut [f64]) {
+    fn run<const W: usize, const FUSED: bool>(&mut self, output: &mut [f64]) {
         let (rows, vals) = (self.a.row_idx(), self.a.val());
         for (r, out) in output.chunks_exact_mut(W).enumerate() {
             let range = self.a.col_range(self.first + r);
@@ -120,7 +115,7 @@ impl PanelKernel for Gather<'_> {
             for (&i, &v) in rows[range.clone()].iter().zip(&vals[range]) {
                 let xi = row::<W>(self.input, i);
                 for j in 0..W {
-                    acc[j] += v * xi[j];
+                    acc[j] = madd::<FUSED>(v, xi[j], acc[j]);
                 }
             }
             out.copy_from_slice(&acc);

@@ -7,20 +7,36 @@
 //! compile-time constant, that row is a few registers, and one pass over
 //! the matrix serves every column of the panel. The portable build assumes
 //! only SSE2; [`run`] picks an AVX-512 or AVX2+FMA compilation of the same
-//! kernel at run time, which doubles or quadruples its multiply-add width.
+//! kernel at run time, which doubles or quadruples its multiply-add width,
+//! and there the kernels' multiply-adds are fused ([`madd`]): Rust never
+//! contracts `a * b + c` itself, and a separate multiply and add doubles
+//! both the instructions and the latency of every update.
 
 /// Widest panel: the Lanczos block size, and the width up to which a panel
 /// row stays in registers next to the kernels' accumulators.
 pub(crate) const PANEL: usize = 6;
 
 /// A loop over a row-major panel of `W` columns. Implementations mark `run`
-/// `#[inline(always)]` so that it is compiled with the caller's features.
+/// `#[inline(always)]` so that it is compiled with the caller's features,
+/// and form their multiply-adds with [`madd::<FUSED>`](madd).
 pub(crate) trait PanelKernel {
-    fn run<const W: usize>(&self, panel: &mut [f64]);
+    fn run<const W: usize, const FUSED: bool>(&mut self, panel: &mut [f64]);
+}
+
+/// `a·b + c`, in one rounding (an FMA instruction) when `FUSED`: kernels
+/// are compiled with `FUSED` only where the processor has FMA, as
+/// `f64::mul_add` is a slow library call without it.
+#[inline(always)]
+pub(crate) fn madd<const FUSED: bool>(a: f64, b: f64, c: f64) -> f64 {
+    if FUSED {
+        a.mul_add(b, c)
+    } else {
+        a * b + c
+    }
 }
 
 /// Runs `kernel` on a panel of `width` (1 ..= [`PANEL`]) columns.
-pub(crate) fn run<K: PanelKernel>(kernel: &K, width: usize, panel: &mut [f64]) {
+pub(crate) fn run<K: PanelKernel>(kernel: &mut K, width: usize, panel: &mut [f64]) {
     match width {
         1 => vectorized::<K, 1>(kernel, panel),
         2 => vectorized::<K, 2>(kernel, panel),
@@ -32,7 +48,7 @@ pub(crate) fn run<K: PanelKernel>(kernel: &K, width: usize, panel: &mut [f64]) {
     }
 }
 
-fn vectorized<K: PanelKernel, const W: usize>(kernel: &K, panel: &mut [f64]) {
+fn vectorized<K: PanelKernel, const W: usize>(kernel: &mut K, panel: &mut [f64]) {
     #[cfg(target_arch = "x86_64")]
     {
         if std::arch::is_x86_feature_detected!("avx512f") {
@@ -45,19 +61,19 @@ fn vectorized<K: PanelKernel, const W: usize>(kernel: &K, panel: &mut [f64]) {
             return unsafe { avx2::<K, W>(kernel, panel) };
         }
     }
-    kernel.run::<W>(panel)
+    kernel.run::<W, false>(panel)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f")]
-unsafe fn avx512<K: PanelKernel, const W: usize>(kernel: &K, panel: &mut [f64]) {
-    kernel.run::<W>(panel)
+unsafe fn avx512<K: PanelKernel, const W: usize>(kernel: &mut K, panel: &mut [f64]) {
+    kernel.run::<W, true>(panel)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn avx2<K: PanelKernel, const W: usize>(kernel: &K, panel: &mut [f64]) {
-    kernel.run::<W>(panel)
+unsafe fn avx2<K: PanelKernel, const W: usize>(kernel: &mut K, panel: &mut [f64]) {
+    kernel.run::<W, true>(panel)
 }
 
 /// Row `i` of a row-major panel of `W` columns.
