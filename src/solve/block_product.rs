@@ -23,7 +23,6 @@ use super::panels::{madd, row, run, PanelKernel, PANEL};
 const ROWS_PER_TASK: usize = 4096;
 
 /// `A·X` for a symmetric `A` stored with both triangles.
-#[cfg(test)]
 pub(crate) fn symmetric_times(
     a: SparseColMatRef<'_, usize, f64>,
     x: MatRef<'_, f64>,

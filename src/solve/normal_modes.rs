@@ -1,11 +1,13 @@
 //! Normal modes of a model (SOL 103): assembly, the EIGRL/EIGR selection, the sparse
 //! eigen-solution, and the results mapped back to grids.
 
+use super::block_product::symmetric_times;
 use super::{solve_modes, ModalError, ModalOptions, ModalProgress, ModalSolution};
 use crate::fe::assembly::{assemble, Assembled, AssemblyOptions};
 use crate::fe::dofs::{AssemblyError, DofMap};
 use crate::model::Model;
 use faer::sparse::SparseColMat;
+use faer::Par;
 use std::f64::consts::PI;
 
 #[derive(Debug, thiserror::Error)]
@@ -252,33 +254,22 @@ pub fn normal_modes(
     let n_modes = solution.eigenvalues.len();
     let rigid = rigid_body_vectors(model, &dofs);
     let rigid_body_modes = deflate_rigid_body_modes(&k, &m, &rigid, &mut solution);
-    let mut effective_mass = Vec::with_capacity(n_modes);
-    let mut generalized_mass = Vec::with_capacity(n_modes);
-    let mut mphi = vec![0.0; dofs.len()];
-    for i in 0..n_modes {
-        let phi = solution.vectors.col(i);
-        mphi.iter_mut().for_each(|v| *v = 0.0);
-        let mref = m.as_ref();
-        for j in 0..dofs.len() {
-            let pj = phi[j];
-            if pj == 0.0 {
-                continue;
+    // M·Φ in one pass over M per panel of modes (a column at a time read M once per mode)
+    let mphi = symmetric_times(m.as_ref(), solution.vectors.as_ref(), Par::Seq);
+    let generalized_mass: Vec<f64> = (0..n_modes)
+        .map(|i| solution.vectors.col(i).transpose() * mphi.col(i))
+        .collect();
+    let effective_mass: Vec<[f64; 6]> = (0..n_modes)
+        .map(|i| {
+            let mut gamma = [0.0; 6];
+            for (row, &mp) in rigid.iter().zip(mphi.col(i).iter()) {
+                for j in 0..6 {
+                    gamma[j] += mp * row[j];
+                }
             }
-            let rows = mref.row_idx_of_col_raw(j);
-            let vals = mref.val_of_col(j);
-            for (&r, &v) in rows.iter().zip(vals) {
-                mphi[r] += v * pj;
-            }
-        }
-        generalized_mass.push((0..dofs.len()).map(|j| phi[j] * mphi[j]).sum());
-        let mut gamma = [0.0; 6];
-        for (r, row) in rigid.iter().enumerate() {
-            for j in 0..6 {
-                gamma[j] += mphi[r] * row[j];
-            }
-        }
-        effective_mass.push(gamma.map(|g| g * g));
-    }
+            gamma.map(|g| g * g)
+        })
+        .collect();
     Ok(Modes {
         frequencies_hz: solution
             .eigenvalues
@@ -311,29 +302,37 @@ fn deflate_rigid_body_modes(
     solution: &mut ModalSolution,
 ) -> usize {
     let n = rigid.len();
-    let product = |a: &SparseColMat<usize, f64>, x: &[f64], absolute: bool| -> Vec<f64> {
-        let mut out = vec![0.0; n];
-        let a = a.as_ref();
-        for (j, &xj) in x.iter().enumerate() {
-            for (&r, &v) in a.row_idx_of_col_raw(j).iter().zip(a.val_of_col(j)) {
-                out[r] += if absolute { (v * xj).abs() } else { v * xj };
+    // K·R and |K|·|R| for the six motions in one pass over K (K symmetric, both
+    // triangles stored: column j gives row j)
+    let (mut kr, mut kr_abs) = (vec![[0.0; 6]; n], vec![[0.0; 6]; n]);
+    let ka = k.as_ref();
+    for j in 0..n {
+        let (out, out_abs) = (&mut kr[j], &mut kr_abs[j]);
+        for (&i, &v) in ka.row_idx_of_col_raw(j).iter().zip(ka.val_of_col(j)) {
+            for c in 0..6 {
+                out[c] += v * rigid[i][c];
+                out_abs[c] += (v * rigid[i][c]).abs();
             }
         }
-        out
-    };
+    }
     let inf = |v: &[f64]| v.iter().fold(0.0f64, |a, &b| a.max(b.abs()));
+    let column = |rows: &[[f64; 6]], c: usize| rows.iter().map(|row| row[c]).collect::<Vec<f64>>();
     let null: Vec<Vec<f64>> = (0..6)
-        .map(|c| rigid.iter().map(|row| row[c]).collect::<Vec<f64>>())
-        .filter(|r| {
-            let scale = inf(&product(k, r, true));
-            inf(r) > 0.0 && inf(&product(k, r, false)) <= 1e3 * f64::EPSILON * scale
+        .filter(|&c| {
+            let scale = inf(&column(&kr_abs, c));
+            inf(&column(rigid, c)) > 0.0 && inf(&column(&kr, c)) <= 1e3 * f64::EPSILON * scale
         })
+        .map(|c| column(rigid, c))
         .collect();
     if null.is_empty() {
         return 0;
     }
     // An M-orthonormal basis Q of their span (massless directions dropped).
-    let mr: Vec<Vec<f64>> = null.iter().map(|r| product(m, r, false)).collect();
+    let r = faer::Mat::from_fn(n, null.len(), |i, c| null[c][i]);
+    let mr_block = symmetric_times(m.as_ref(), r.as_ref(), Par::Seq);
+    let mr: Vec<Vec<f64>> = (0..null.len())
+        .map(|c| mr_block.col(c).iter().copied().collect())
+        .collect();
     let dot = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
     let p = null.len();
     let gram = nalgebra::DMatrix::from_fn(p, p, |i, j| dot(&null[i], &mr[j]));
