@@ -1950,30 +1950,18 @@ fn rbe3_on_vertical_components_only_averages_them() {
     let mass = (m, [0.0; 3], [1.0, 0.0, 1.0, 0.0, 0.0, 1.0]);
     let link = rbe3_from_100("3", &[("1.0", "3", &GRIDS_1_TO_4)]);
     let deck = four_springs_deck(&link, [0.0; 3], "", mass, [PLAIN; 4]);
-    let free = modes(&read(&deck), 1);
-    let want = 4.0 * k / m;
-    println!(
-        "RBE3 vertical: λ {:.9e}, closed form {want:.9e}",
-        free.eigenvalues[0]
-    );
-    assert!(
-        rel(free.eigenvalues[0], want).abs() < 1e-9,
-        "{:?}",
-        free.eigenvalues
-    );
+    let check = |case: &str, model: &Model, want: f64| {
+        let lambda = modes(model, 1).eigenvalues;
+        println!(
+            "RBE3 vertical, {case}: λ {:.9e}, closed form {want:.9e}",
+            lambda[0]
+        );
+        assert!(rel(lambda[0], want).abs() < 1e-9, "{case}: {lambda:?}");
+    };
+    check("free", &read(&deck), 4.0 * k / m);
     let mut model = read(&deck);
     model.nodes.get_mut(4).expect("grid 4").ps = boomdyn::model::Components(0b100);
-    let one_fixed = modes(&model, 1);
-    let want = 16.0 * k / (3.0 * m);
-    println!(
-        "RBE3 vertical, grid 4 fixed: λ {:.9e}, closed form {want:.9e}",
-        one_fixed.eigenvalues[0]
-    );
-    assert!(
-        rel(one_fixed.eigenvalues[0], want).abs() < 1e-9,
-        "{:?}",
-        one_fixed.eigenvalues
-    );
+    check("grid 4 fixed", &model, 16.0 * k / (3.0 * m));
 }
 
 /// An RBE3 boomdyn cannot solve as Nastran would is refused with the element named: UM (moved
