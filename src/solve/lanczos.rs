@@ -33,7 +33,7 @@ use faer::{Accum, Mat, MatMut, MatRef, Side};
 
 use super::error::ModalError;
 use super::factor::ShiftedFactor;
-use super::ortho::{change_basis_in_place, orthonormalize, Basis, Mass};
+use super::ortho::{change_basis_in_place, orthonormalize, Basis, FirstPass, Mass};
 use super::workspace::Workspace;
 
 /// θ ratio from which converged leading Ritz values are locked at once
@@ -305,7 +305,13 @@ impl<'a> BlockLanczos<'a> {
         if let Some(e) = extra {
             bases.push(e);
         }
-        let o = orthonormalize(w, &bases, self.op.mass, &mut self.ws.borrow_mut());
+        let o = orthonormalize(
+            w,
+            &bases,
+            FirstPass::Full,
+            self.op.mass,
+            &mut self.ws.borrow_mut(),
+        );
         (o.q, o.mq)
     }
 
@@ -390,9 +396,19 @@ impl<'a> BlockLanczos<'a> {
         } else {
             self.op.apply(self.next.as_ref(), self.ws.get_mut())
         };
+        // VᵀMAq = Cᵀ (A V = V T + Q C): the image is coupled only to the
+        // basis vectors where C is nonzero — the previous block after a
+        // block step, every kept vector after a thick restart — and to q
+        let coupled = (0..j)
+            .find(|&i| self.coupling.col(i).iter().any(|&c| c != 0.0))
+            .unwrap_or(j);
         let o = orthonormalize(
             w,
             &[self.locked_basis(), self.current_basis(j + pc)],
+            FirstPass::Local {
+                basis: 1,
+                columns: coupled..j + pc,
+            },
             self.op.mass,
             &mut self.ws.borrow_mut(),
         );
@@ -625,6 +641,7 @@ impl<'a> BlockLanczos<'a> {
                 let o = orthonormalize(
                     start,
                     &[self.locked_basis()],
+                    FirstPass::Full,
                     self.op.mass,
                     &mut self.ws.borrow_mut(),
                 );

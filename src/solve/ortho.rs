@@ -12,6 +12,8 @@
 //! Cholesky-QR would. Singular M is fine: only `M·x` is ever needed, and
 //! vectors with no mass component simply have zero M-norm.
 
+use std::ops::Range;
+
 use faer::linalg::matmul::matmul;
 use faer::sparse::SparseColMatRef;
 use faer::{Accum, Mat, MatMut, MatRef, Par, Side};
@@ -83,34 +85,12 @@ impl Mass<'_> {
             None => symmetric_times_into(self.m, x, y.as_mut(), self.par, &mut ws.panels),
         }
     }
-
-    /// `M w` after a projection `w ← w − Σ b h_b`: for a diagonal M formed
-    /// anew (exact, and cheaper than the update), otherwise updated from
-    /// the bases' images, `M w ← M w − Σ (M b) h_b`, without a product.
-    fn refresh_image(
-        &self,
-        mw: &mut Mat<f64>,
-        w: MatRef<'_, f64>,
-        bases: &[Basis<'_>],
-        h: &[Mat<f64>],
-        ws: &mut Workspace,
-    ) {
-        if self.diagonal.is_some() {
-            return self.image_into(w, mw, ws);
-        }
-        for (b, h) in bases.iter().zip(h) {
-            if b.v.ncols() > 0 {
-                let mv =
-                    b.mv.expect("a basis carries its M-image when M is not diagonal");
-                matmul(mw.as_mut(), Accum::Add, mv, h.as_ref(), -1.0, self.par);
-            }
-        }
-    }
 }
 
 /// M-orthonormal columns `v` with their image `mv = M v` (unless M is
 /// diagonal, [`Mass::needs_images`]), so that the projections of
-/// [`orthonormalize`] can update `M w` without another product with M.
+/// [`orthonormalize`] take their coefficients `(M v)ᵀ w` without a product
+/// of M with the block.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Basis<'a> {
     pub v: MatRef<'a, f64>,
@@ -127,43 +107,75 @@ pub(crate) struct Orthonormalized {
     pub r: Mat<f64>,
 }
 
+/// What the first Gram–Schmidt pass of [`orthonormalize`] projects against.
+#[derive(Debug, Clone)]
+pub(crate) enum FirstPass {
+    /// Every basis (CGS2): a block of unknown make-up.
+    Full,
+    /// Only `columns` of `bases[basis]`: the vectors a Lanczos image `A q`
+    /// is coupled to by the recurrence. Its components along the other
+    /// basis vectors are zero in exact arithmetic and of rounding size in
+    /// practice, so the full second pass is the re-orthogonalisation.
+    Local { basis: usize, columns: Range<usize> },
+}
+
 /// Growth of the rounding left along the bases by [`svqb`]'s scaling up to
-/// which the clean-up pass is skipped: CGS2 leaves components of about
-/// ε‖w‖ along the bases, so the block stays orthogonal to them to about
-/// 100 ε.
+/// which the clean-up pass is skipped: a Gram–Schmidt pass leaves
+/// components of about ε‖u‖ along the bases, `u` the block entering it, so
+/// the block stays orthogonal to them to about 100 ε.
 const CLEANUP_GROWTH: f64 = 100.0;
 
 /// M-orthonormalises the block `w` against `bases` (each with M-orthonormal
-/// columns, mutually M-orthogonal) by CGS2, then within itself by SVQB, then
-/// — when SVQB's scaling amplified what CGS2 left along the bases by more
-/// than [`CLEANUP_GROWTH`], i.e. when most of `w` lay in their span — once
-/// more against the bases. Directions whose M-norm falls below `DROP` times
-/// their original norm are dropped (`q` may have fewer columns than `w`).
+/// columns, mutually M-orthogonal) by two block classical Gram–Schmidt
+/// passes — the first against all bases or, for a Lanczos image, only the
+/// coupled vectors ([`FirstPass`]), the second against all — then within
+/// itself by SVQB, then — when SVQB's scaling amplified what the last pass
+/// left along the bases by more than [`CLEANUP_GROWTH`], i.e. when most of
+/// `w` lay in their span — once more against the bases. Directions whose
+/// M-norm falls below `DROP` times their original norm are dropped (`q`
+/// may have fewer columns than `w`).
 ///
-/// Products with M: `M w` before the first pass and after it (the first pass
-/// removes most of `w`, and an updated `M w` would keep the rounding of the
-/// larger original); the second pass and the clean-up remove only rounding-level
-/// components, so `M w` is updated there from the bases' images.
+/// The coefficients are taken as `(M b)ᵀ w` from the bases' images, so `M w`
+/// is formed once, for the final block (for a diagonal M, whose bases carry
+/// no images, it is formed for each pass: a scaling of the rows). The
+/// original and entering norms follow from the coefficients and the final
+/// norm (Pythagoras in the M-inner product).
 ///
-/// `q` and `mq` are formed in the storage of `w` and of its image (a block
-/// of `ws`).
+/// `q` and `mq` are formed in the storage of `w` and of a block of `ws`.
 pub(crate) fn orthonormalize(
     mut w: Mat<f64>,
     bases: &[Basis<'_>],
+    first: FirstPass,
     mass: Mass<'_>,
     ws: &mut Workspace,
 ) -> Orthonormalized {
     let par = mass.par;
-    let mut mw = mass.image(w.as_ref(), ws);
-    let before = column_m_norms(w.as_ref(), mw.as_ref());
-    let mut coef = project_out(&mut w, mw.as_ref(), bases, par);
+    let mut mw = ws.block(w.ncols());
+    let mut coef = match first {
+        FirstPass::Full => project_out(&mut w, &mut mw, bases, mass, ws),
+        FirstPass::Local { basis, columns } => {
+            let b = bases[basis];
+            let coupled = Basis {
+                v: b.v.get(.., columns.clone()),
+                mv: b.mv.map(|mv| mv.get(.., columns.clone())),
+            };
+            let h = project_out(&mut w, &mut mw, &[coupled], mass, ws);
+            let mut coef: Vec<Mat<f64>> = bases
+                .iter()
+                .map(|b| Mat::zeros(b.v.ncols(), w.ncols()))
+                .collect();
+            coef[basis].get_mut(columns, ..).copy_from(&h[0]);
+            coef
+        }
+    };
+    let last = project_out(&mut w, &mut mw, bases, mass, ws);
     mass.image_into(w.as_ref(), &mut mw, ws);
-    let second = project_out(&mut w, mw.as_ref(), bases, par);
-    mass.refresh_image(&mut mw, w.as_ref(), bases, &second, ws);
-    for (c, h) in coef.iter_mut().zip(second) {
+    for (c, h) in coef.iter_mut().zip(&last) {
         *c += h;
     }
-    let first = svqb(&mut w, &mut mw, &before, par);
+    let p = w.ncols();
+    let (projected, entering) = (column_squares(&coef, p), column_squares(&last, p));
+    let first = svqb(&mut w, &mut mw, &projected, &entering, par);
     if first.growth <= CLEANUP_GROWTH {
         return Orthonormalized {
             q: w,
@@ -173,13 +185,13 @@ pub(crate) fn orthonormalize(
         };
     }
     let (mut q, mut mq, r1) = (w, mw, first.r);
-    let h = project_out(&mut q, mq.as_ref(), bases, par);
-    mass.refresh_image(&mut mq, q.as_ref(), bases, &h, ws);
-    for (c, h) in coef.iter_mut().zip(h) {
+    let h = project_out(&mut q, &mut mq, bases, mass, ws);
+    mass.image_into(q.as_ref(), &mut mq, ws);
+    for (c, h) in coef.iter_mut().zip(&h) {
         matmul(c.as_mut(), Accum::Add, h.as_ref(), r1.as_ref(), 1.0, par);
     }
-    let ones = vec![1.0; q.ncols()];
-    let second = svqb(&mut q, &mut mq, &ones, par);
+    let projected = column_squares(&h, q.ncols());
+    let second = svqb(&mut q, &mut mq, &projected, &projected, par);
     Orthonormalized {
         q,
         mq,
@@ -188,19 +200,41 @@ pub(crate) fn orthonormalize(
     }
 }
 
-/// One block-CGS pass: `h_b = bᵀ(Mw)` for every basis, then `w ← w − Σ b h_b`.
+/// One block-CGS pass: `h_b = bᵀMw` for every basis, then `w ← w − Σ b h_b`.
+/// `h_b` is `(M b)ᵀ w` when the basis carries its image, else `bᵀ(M w)`
+/// with `M w` formed in `mw` (M is then diagonal).
 fn project_out(
     w: &mut Mat<f64>,
-    mw: MatRef<'_, f64>,
+    mw: &mut Mat<f64>,
     bases: &[Basis<'_>],
-    par: Par,
+    mass: Mass<'_>,
+    ws: &mut Workspace,
 ) -> Vec<Mat<f64>> {
+    let par = mass.par;
+    if bases.iter().any(|b| b.v.ncols() > 0 && b.mv.is_none()) {
+        debug_assert!(
+            !mass.needs_images(),
+            "a basis carries its M-image when M is not diagonal"
+        );
+        mass.image_into(w.as_ref(), mw, ws);
+    }
     let h: Vec<Mat<f64>> = bases
         .iter()
         .map(|b| {
-            let mut h = Mat::zeros(b.v.ncols(), mw.ncols());
+            let mut h = Mat::zeros(b.v.ncols(), w.ncols());
             if b.v.ncols() > 0 {
-                matmul(h.as_mut(), Accum::Replace, b.v.transpose(), mw, 1.0, par);
+                let (left, right) = match b.mv {
+                    Some(mv) => (mv, w.as_ref()),
+                    None => (b.v, mw.as_ref()),
+                };
+                matmul(
+                    h.as_mut(),
+                    Accum::Replace,
+                    left.transpose(),
+                    right,
+                    1.0,
+                    par,
+                );
             }
             h
         })
@@ -213,9 +247,11 @@ fn project_out(
     h
 }
 
-fn column_m_norms(w: MatRef<'_, f64>, mw: MatRef<'_, f64>) -> Vec<f64> {
-    (0..w.ncols())
-        .map(|j| (w.col(j).transpose() * mw.col(j)).max(0.0).sqrt())
+/// `Σ_b Σ_i h_b[i, j]²` for each column `j`: the squared M-norm a block
+/// lost to the bases.
+fn column_squares(h: &[Mat<f64>], cols: usize) -> Vec<f64> {
+    (0..cols)
+        .map(|j| h.iter().map(|h| h.col(j).squared_norm_l2()).sum())
         .collect()
 }
 
@@ -223,21 +259,32 @@ fn column_m_norms(w: MatRef<'_, f64>, mw: MatRef<'_, f64>) -> Vec<f64> {
 struct Svqb {
     r: Mat<f64>,
     /// Bound of the factor by which the transform scales a column measured
-    /// against its `reference` norm: `max_j reference_j·d_j / √λ_min`.
+    /// against its norm entering the last projection:
+    /// `max_j entering_j·d_j / √λ_min`.
     growth: f64,
 }
 
 /// SVQB: `G = wᵀMw`, scaled to unit diagonal, `G = UΛUᵀ`; replaces `w` by
 /// `q = w D U Λ^{-1/2}` (kept directions only) and `mw` by `Mq`, in place,
-/// and returns `r` with `w ≈ q r` and the growth of what `w` carried
-/// relative to `reference`.
-fn svqb(w: &mut Mat<f64>, mw: &mut Mat<f64>, reference: &[f64], par: Par) -> Svqb {
+/// and returns `r` with `w ≈ q r` and the growth of what the last
+/// projection left. `projected` and `entering` are the squared M-norms the
+/// columns lost to all projections and to the last one: the original norm
+/// of column j is `√(projected_j + G_jj)`, the norm entering the last
+/// projection `√(entering_j + G_jj)`.
+fn svqb(
+    w: &mut Mat<f64>,
+    mw: &mut Mat<f64>,
+    projected: &[f64],
+    entering: &[f64],
+    par: Par,
+) -> Svqb {
     let p = w.ncols();
     let g = w.transpose() * &*mw;
     let d: Vec<f64> = (0..p)
         .map(|j| {
             let nj = g[(j, j)].max(0.0).sqrt();
-            if nj > DROP * reference[j] && nj > 0.0 {
+            let original = (projected[j] + g[(j, j)].max(0.0)).sqrt();
+            if nj > DROP * original && nj > 0.0 {
                 1.0 / nj
             } else {
                 0.0
@@ -275,7 +322,9 @@ fn svqb(w: &mut Mat<f64>, mw: &mut Mat<f64>, reference: &[f64], par: Par) -> Svq
         .iter()
         .map(|&i| lambda[i])
         .fold(f64::INFINITY, f64::min);
-    let scaled = (0..p).map(|j| reference[j] * d[j]).fold(0.0, f64::max);
+    let scaled = (0..p)
+        .map(|j| (entering[j] + g[(j, j)].max(0.0)).sqrt() * d[j])
+        .fold(0.0, f64::max);
     let growth = if k > 0 {
         scaled / lambda_min.sqrt()
     } else {
@@ -322,20 +371,74 @@ mod tests {
         SparseColMat::try_new_from_triplets(n, n, &t).unwrap()
     }
 
-    #[test]
-    fn cgs2_svqb_gives_m_orthonormal_block_and_drops_dependent_columns() {
-        let n = 60;
+    /// Runs `check` with the same M as a sparse matrix (bases carry
+    /// images) and as its diagonal.
+    fn with_both_mass_forms(n: usize, check: impl Fn(Mass<'_>, usize)) {
         let m = diag_mass(n);
         let d = diagonal_of(m.as_ref()).expect("diagonal");
-        // the same M as a sparse matrix (bases carry images) and as its diagonal
         for diagonal in [None, Some(&d[..])] {
             let mass = Mass {
                 m: m.as_ref(),
                 diagonal,
                 par: Par::Seq,
             };
-            orthonormalizes_and_drops_dependent_columns(mass, n);
+            check(mass, n);
         }
+    }
+
+    #[test]
+    fn cgs2_svqb_gives_m_orthonormal_block_and_drops_dependent_columns() {
+        with_both_mass_forms(60, orthonormalizes_and_drops_dependent_columns);
+    }
+
+    #[test]
+    fn a_local_first_pass_still_leaves_the_block_orthogonal_to_every_basis_vector() {
+        with_both_mass_forms(60, |mass, n| {
+            let mut ws = Workspace::new(n);
+            let start = Mat::from_fn(n, 8, |i, j| {
+                ((i * 7 + j * 13) % 11) as f64 - 5.0 + 0.01 * i as f64
+            });
+            let b = orthonormalize(start, &[], FirstPass::Full, mass, &mut ws);
+            assert_eq!(b.q.ncols(), 8);
+            let base = Basis {
+                v: b.q.as_ref(),
+                mv: mass.needs_images().then(|| b.mq.as_ref()),
+            };
+            // a Lanczos-like image: large along the coupled columns 5..8,
+            // 1e-9 along the others (rounding of the recurrence), plus a new direction
+            let coef = Mat::from_fn(8, 2, |i, j| {
+                if i >= 5 {
+                    3.0 + (i + j) as f64
+                } else {
+                    1e-9 * (1.0 + (i * j) as f64)
+                }
+            });
+            let raw = Mat::from_fn(n, 2, |i, j| ((i * 5 + j * 3) % 13) as f64);
+            let fresh = orthonormalize(raw, &[base], FirstPass::Full, mass, &mut ws).q;
+            let w = &b.q * &coef + &fresh * faer::Scale(0.1);
+            let o = orthonormalize(
+                w.clone(),
+                &[base],
+                FirstPass::Local {
+                    basis: 0,
+                    columns: 5..8,
+                },
+                mass,
+                &mut ws,
+            );
+            assert_eq!(o.q.ncols(), 2);
+            let mq = mass.apply(o.q.as_ref());
+            assert!((&o.mq - &mq).norm_max() < 1e-12);
+            // the 1e-9 components outside the coupled columns are gone too
+            let cross = b.q.transpose() * &mq;
+            assert!(cross.norm_max() < 1e-14, "{}", cross.norm_max());
+            let gram = o.q.transpose() * &mq - Mat::<f64>::identity(2, 2);
+            assert!(gram.norm_max() < 1e-14);
+            let rec = &b.q * &o.coef[0] + &o.q * &o.r;
+            let mdiff = mass.apply((&rec - &w).as_ref());
+            let err = ((&rec - &w).transpose() * &mdiff).norm_max().sqrt();
+            assert!(err < 1e-12 * w.norm_max(), "reconstruction error {err}");
+        });
     }
 
     #[test]
@@ -356,7 +459,7 @@ mod tests {
     fn orthonormalizes_and_drops_dependent_columns(mass: Mass<'_>, n: usize) {
         let basis0 = Mat::from_fn(n, 4, |i, j| ((i * 7 + j * 13) % 11) as f64 - 5.0);
         let mut ws = Workspace::new(n);
-        let b = orthonormalize(basis0, &[], mass, &mut ws);
+        let b = orthonormalize(basis0, &[], FirstPass::Full, mass, &mut ws);
         let base = Basis {
             v: b.q.as_ref(),
             mv: mass.needs_images().then(|| b.mq.as_ref()),
@@ -368,7 +471,7 @@ mod tests {
             w[(i, 1)] = b.q[(i, 0)] - 2.0 * b.q[(i, 2)];
             w[(i, 2)] = 3.0 * w[(i, 0)];
         }
-        let o = orthonormalize(w.clone(), &[base], mass, &mut ws);
+        let o = orthonormalize(w.clone(), &[base], FirstPass::Full, mass, &mut ws);
         // the returned image is M q
         assert!((&o.mq - mass.apply(o.q.as_ref())).norm_max() < 1e-12);
         assert_eq!(o.q.ncols(), 1);
