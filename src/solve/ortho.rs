@@ -279,7 +279,7 @@ fn svqb(
     par: Par,
 ) -> Svqb {
     let p = w.ncols();
-    let g = w.transpose() * &*mw;
+    let g = transpose_times(w.as_ref(), mw.as_ref(), par);
     let d: Vec<f64> = (0..p)
         .map(|j| {
             let nj = g[(j, j)].max(0.0).sqrt();
@@ -331,6 +331,15 @@ fn svqb(
         0.0
     };
     Svqb { r, growth }
+}
+
+/// `aᵀb` with the solver's parallelism (faer's `*` operator takes its global
+/// setting, which is every core: its worker threads then spin between
+/// products, on a machine whose second core is not free).
+pub(crate) fn transpose_times(a: MatRef<'_, f64>, b: MatRef<'_, f64>, par: Par) -> Mat<f64> {
+    let mut g = Mat::zeros(a.ncols(), b.ncols());
+    matmul(g.as_mut(), Accum::Replace, a.transpose(), b, 1.0, par);
+    g
 }
 
 /// Rows per chunk of [`change_basis_in_place`] (a chunk of the block and of

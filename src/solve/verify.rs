@@ -12,6 +12,7 @@ use faer::{Accum, ColRef, Mat, MatRef, Par, Side};
 
 use super::block_product::{symmetric_times_into, PanelScratch};
 use super::factor::ShiftedFactor;
+use super::ortho::transpose_times;
 use super::panels::PANEL;
 
 /// A mode is judged by ‖Kφ − λMφ‖/‖Kφ‖ when ‖Kφ‖ is at least this fraction
@@ -72,7 +73,7 @@ pub(crate) fn rayleigh_ritz(
     }
     drop(w);
     let sym = |g: Mat<f64>| Mat::from_fn(c, c, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
-    let gm = sym(x.transpose() * &mx);
+    let gm = sym(transpose_times(x, mx.as_ref(), par));
     let h = sym(h);
     let (z, kept) = match gm.self_adjoint_eigen(Side::Lower) {
         Ok(e) => {
