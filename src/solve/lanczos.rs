@@ -530,7 +530,8 @@ impl<'a> BlockLanczos<'a> {
     }
 
     /// Iterates until the `want` algebraically largest θ (locked included)
-    /// have converged and are locked. Returns early, with fewer locked, if
+    /// have converged and are locked, then gives up the basis
+    /// ([`Self::release_basis`]). Returns early, with fewer locked, if
     /// the Krylov space is exhausted (all finite eigenpairs found).
     ///
     /// Converged leading Ritz values separated from the rest by a θ ratio of
@@ -613,9 +614,12 @@ impl<'a> BlockLanczos<'a> {
                 return Err(Stop::Interrupted);
             }
             if lead >= r {
+                // nothing is kept: the driver gives the basis up next (for
+                // its verification and Sturm count), so compressing it to the
+                // other Ritz vectors would be wasted (0.4 s at 500k DOFs)
                 let lock: Vec<usize> = (0..r).collect();
-                let keep: Vec<usize> = (r..k).collect();
-                self.lock_and_compress(&ritz, &lock, &keep);
+                self.lock_and_compress(&ritz, &lock, &[]);
+                self.release_basis();
                 return Ok(());
             }
             if let Some(split) = (1..=lead)
