@@ -1,5 +1,7 @@
 //! Shift-invert block Lanczos in the M-inner product with thick restart,
-//! locking and full (CGS2) re-orthogonalisation.
+//! locking and full re-orthogonalisation (two block Gram–Schmidt passes,
+//! the first against the vectors the recurrence couples the image to, the
+//! second against all: [`FirstPass::Local`]).
 //!
 //! The operator is `A = (K − σM)⁻¹M`, self-adjoint in the (semi-)inner
 //! product `⟨x, y⟩ = xᵀMy`; its eigenvalues `θ = 1/(λ − σ)` put the wanted

@@ -4,8 +4,9 @@
 //! values repeat ("ghosts", the duplicates seen with faer's vector-by-vector
 //! Lanczos, notes §2.4). Full re-orthogonalisation is done as *block*
 //! classical Gram–Schmidt applied twice (CGS2; "twice is enough", Giraud,
-//! Langou & Rozložník 2005), so the work is matrix–matrix products
-//! (GEMM-bound, not the memory-bound dot/axpy loop of MGS), followed by an
+//! Langou & Rozložník 2005; for a Lanczos image the first pass need only
+//! cover the vectors the recurrence couples it to, [`FirstPass::Local`]),
+//! so the work is matrix–matrix products (GEMM-bound, not the memory-bound dot/axpy loop of MGS), followed by an
 //! SVQB orthonormalisation of the block (Stathopoulos & Wu 2002) whose
 //! eigen-decomposition of the block Gram matrix reveals rank deficiency (a
 //! converged invariant subspace) instead of dividing by a tiny pivot as
