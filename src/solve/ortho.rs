@@ -403,52 +403,64 @@ mod tests {
 
     #[test]
     fn a_local_first_pass_still_leaves_the_block_orthogonal_to_every_basis_vector() {
-        with_both_mass_forms(60, |mass, n| {
-            let mut ws = Workspace::new(n);
-            let start = Mat::from_fn(n, 8, |i, j| {
-                ((i * 7 + j * 13) % 11) as f64 - 5.0 + 0.01 * i as f64
-            });
-            let b = orthonormalize(start, &[], FirstPass::Full, mass, &mut ws);
-            assert_eq!(b.q.ncols(), 8);
-            let base = Basis {
-                v: b.q.as_ref(),
-                mv: mass.needs_images().then(|| b.mq.as_ref()),
-            };
-            // a Lanczos-like image: large along the coupled columns 5..8,
-            // 1e-9 along the others (rounding of the recurrence), plus a new direction
-            let coef = Mat::from_fn(8, 2, |i, j| {
-                if i >= 5 {
-                    3.0 + (i + j) as f64
-                } else {
-                    1e-9 * (1.0 + (i * j) as f64)
-                }
-            });
-            let raw = Mat::from_fn(n, 2, |i, j| ((i * 5 + j * 3) % 13) as f64);
-            let fresh = orthonormalize(raw, &[base], FirstPass::Full, mass, &mut ws).q;
-            let w = &b.q * &coef + &fresh * faer::Scale(0.1);
-            let o = orthonormalize(
-                w.clone(),
-                &[base],
-                FirstPass::Local {
-                    basis: 0,
-                    columns: 5..8,
-                },
-                mass,
-                &mut ws,
-            );
-            assert_eq!(o.q.ncols(), 2);
-            let mq = mass.apply(o.q.as_ref());
-            assert!((&o.mq - &mq).norm_max() < 1e-12);
-            // the 1e-9 components outside the coupled columns are gone too
-            let cross = b.q.transpose() * &mq;
-            assert!(cross.norm_max() < 1e-14, "{}", cross.norm_max());
-            let gram = o.q.transpose() * &mq - Mat::<f64>::identity(2, 2);
-            assert!(gram.norm_max() < 1e-14);
-            let rec = &b.q * &o.coef[0] + &o.q * &o.r;
-            let mdiff = mass.apply((&rec - &w).as_ref());
-            let err = ((&rec - &w).transpose() * &mdiff).norm_max().sqrt();
-            assert!(err < 1e-12 * w.norm_max(), "reconstruction error {err}");
+        // a Lanczos-like image: 1e-9 outside the coupled columns (the
+        // recurrence's rounding) and a new direction of a tenth of it
+        with_both_mass_forms(60, |mass, n| local_first_pass(mass, n, 1e-9, 0.1));
+    }
+
+    #[test]
+    fn a_block_mostly_in_the_span_outside_the_coupled_columns_is_cleaned_up() {
+        // the full pass removes nearly all of it (growth ~1e7): only the
+        // clean-up pass brings the remainder to working precision
+        with_both_mass_forms(60, |mass, n| local_first_pass(mass, n, 1.0, 1e-7));
+    }
+
+    /// `w = B c + s F`, with `c` large along the coupled columns 5..8 of `B`
+    /// and `outside` along the others, `F` M-orthonormal to `B`, projected
+    /// with a local first pass: `q` must be M-orthonormal and M-orthogonal
+    /// to all of `B` to working precision, and `w = B coef + q r`.
+    fn local_first_pass(mass: Mass<'_>, n: usize, outside: f64, fresh_scale: f64) {
+        let mut ws = Workspace::new(n);
+        let start = Mat::from_fn(n, 8, |i, j| {
+            ((i * 7 + j * 13) % 11) as f64 - 5.0 + 0.01 * i as f64
         });
+        let b = orthonormalize(start, &[], FirstPass::Full, mass, &mut ws);
+        assert_eq!(b.q.ncols(), 8);
+        let base = Basis {
+            v: b.q.as_ref(),
+            mv: mass.needs_images().then(|| b.mq.as_ref()),
+        };
+        let coef = Mat::from_fn(8, 2, |i, j| {
+            if i >= 5 {
+                3.0 + (i + j) as f64
+            } else {
+                outside * (1.0 + (i * j) as f64)
+            }
+        });
+        let raw = Mat::from_fn(n, 2, |i, j| ((i * 5 + j * 3) % 13) as f64);
+        let fresh = orthonormalize(raw, &[base], FirstPass::Full, mass, &mut ws).q;
+        let w = &b.q * &coef + &fresh * faer::Scale(fresh_scale);
+        let o = orthonormalize(
+            w.clone(),
+            &[base],
+            FirstPass::Local {
+                basis: 0,
+                columns: 5..8,
+            },
+            mass,
+            &mut ws,
+        );
+        assert_eq!(o.q.ncols(), 2);
+        let mq = mass.apply(o.q.as_ref());
+        assert!((&o.mq - &mq).norm_max() < 1e-12);
+        let cross = b.q.transpose() * &mq;
+        assert!(cross.norm_max() < 1e-14, "{}", cross.norm_max());
+        let gram = o.q.transpose() * &mq - Mat::<f64>::identity(2, 2);
+        assert!(gram.norm_max() < 1e-14, "{}", gram.norm_max());
+        let rec = &b.q * &o.coef[0] + &o.q * &o.r;
+        let mdiff = mass.apply((&rec - &w).as_ref());
+        let err = ((&rec - &w).transpose() * &mdiff).norm_max().sqrt();
+        assert!(err < 1e-12 * w.norm_max(), "reconstruction error {err}");
     }
 
     #[test]
