@@ -15,7 +15,7 @@ use super::lanczos::{BlockLanczos, ShiftInvert, Stop, SCALE_GAP};
 use super::options::ModalOptions;
 use super::ordering::OrderingKind;
 use super::ortho::{diagonal_of, Mass};
-use super::verify::{norm_1, rayleigh_ritz, Norms, RitzModes};
+use super::verify::{norm_1, Check, Norms, RitzModes};
 
 /// Default negative shift σ = −`DEFAULT_SHIFT`·ρ, ρ = tr K / tr M.
 ///
@@ -564,11 +564,18 @@ impl<'a> Solver<'a> {
             self.report(ModalPhase::Verification, 0, want);
             let t_ver = Instant::now();
             let (nk, nm) = self.products();
-            let (factor, candidates) = match &engine {
-                Engine::Dense((x, f)) => (f, x.as_ref()),
-                Engine::Lanczos(l) => (l.factor(), l.locked().0),
+            let (factor, candidates, theta) = match &engine {
+                Engine::Dense((x, f)) => (f, x.as_ref(), None),
+                Engine::Lanczos(l) => (l.factor(), l.locked().0, Some(l.locked().1)),
             };
-            let modes = rayleigh_ritz(nk, nm, factor, candidates, norms, opts.par);
+            let check = Check {
+                k: nk,
+                m: nm,
+                norms,
+                tolerance: opts.residual_tolerance,
+                par: opts.par,
+            };
+            let modes = check.ritz_modes(factor, candidates, theta);
             self.stats.seconds.verification += t_ver.elapsed().as_secs_f64();
             let eligible: Vec<usize> = (0..modes.lambda.len())
                 .filter(|&i| {

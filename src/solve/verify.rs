@@ -4,7 +4,10 @@
 //! re-projected once more so that the returned vectors are M-orthonormal to
 //! working precision, eigenvalues are Rayleigh quotients (error quadratic in
 //! the vector error) and any mixing inside a cluster is resolved. Nearly dependent candidate directions are
-//! dropped here, so a duplicate can never be returned twice.
+//! dropped here, so a duplicate can never be returned twice. For Lanczos
+//! candidates the projection takes the iteration's θ and needs no solve; the
+//! residuals with K and M decide whether that was accurate enough
+//! ([`Check::ritz_modes`]).
 
 use faer::linalg::matmul::matmul;
 use faer::sparse::SparseColMatRef;
@@ -45,36 +48,50 @@ pub(crate) struct Norms {
 /// beams with rotational DOFs) `Kx` for a smooth mode suffers cancellation of
 /// order ε·k_ii/λ per entry, which limited λ₁ of a 400-element cantilever
 /// to ~1e-7, while the backward-stable solve keeps θ accurate to working
-/// precision (notes §2.3). Costs one solve per candidate. `K` is only used to
-/// report the residuals. The solves and the residual products go a panel of
+/// precision (notes §2.3). `K` is only used to report the residuals.
+///
+/// With `theta`, the candidates' θ as the Lanczos iteration converged them
+/// (`(K − σM)⁻¹ M x_j = θ_j x_j + r_j`, ‖r_j‖ at its tolerance), the projection
+/// `Xᵀ M (K − σM)⁻¹ M X` is taken as `½(G Θ + Θ G)`, `G = XᵀMX`, exact to
+/// first order in the r_j, and no solve is needed (a fifth of the
+/// iteration's time at 100k DOFs). Without, it costs one solve per
+/// candidate: the dense engine's θ come from a matrix formed with the
+/// factor's inverse and lose the accuracy of a solve on badly scaled models,
+/// and the driver falls back to solving when the residuals of the Lanczos θ
+/// miss the tolerance. The solves and the residual products go a panel of
 /// modes at a time: of the n-row blocks only `x`, `Mx` and the Ritz vectors
 /// are held whole.
-pub(crate) fn rayleigh_ritz(
-    k: SparseColMatRef<'_, usize, f64>,
-    m: SparseColMatRef<'_, usize, f64>,
+fn rayleigh_ritz(
+    check: &Check<'_>,
     factor: &ShiftedFactor<'_>,
     x: MatRef<'_, f64>,
-    norms: Norms,
-    par: Par,
+    theta: Option<&[f64]>,
 ) -> RitzModes {
+    let Check {
+        k, m, norms, par, ..
+    } = *check;
     let (n, c) = (x.nrows(), x.ncols());
     let mut scratch = PanelScratch::default();
     let mut mx = Mat::zeros(n, c);
     symmetric_times_into(m, x, mx.as_mut(), par, &mut scratch);
-    let mut h = Mat::zeros(c, c);
-    let mut w = Mat::zeros(n, PANEL.min(c));
-    for start in (0..c).step_by(PANEL) {
-        let cols = PANEL.min(c - start);
-        let mut panel = w.get_mut(.., ..cols);
-        panel.copy_from(mx.get(.., start..start + cols));
-        factor.solve_in_place_with(panel.as_mut(), par, &mut scratch);
-        let hp = h.get_mut(.., start..start + cols);
-        matmul(hp, Accum::Replace, mx.transpose(), panel.as_ref(), 1.0, par);
-    }
-    drop(w);
     let sym = |g: Mat<f64>| Mat::from_fn(c, c, |i, j| 0.5 * (g[(i, j)] + g[(j, i)]));
     let gm = sym(transpose_times(x, mx.as_ref(), par));
-    let h = sym(h);
+    let h = match theta {
+        Some(t) => Mat::from_fn(c, c, |i, j| 0.5 * (t[i] + t[j]) * gm[(i, j)]),
+        None => {
+            let mut h = Mat::zeros(c, c);
+            let mut w = Mat::zeros(n, PANEL.min(c));
+            for start in (0..c).step_by(PANEL) {
+                let cols = PANEL.min(c - start);
+                let mut panel = w.get_mut(.., ..cols);
+                panel.copy_from(mx.get(.., start..start + cols));
+                factor.solve_in_place_with(panel.as_mut(), par, &mut scratch);
+                let hp = h.get_mut(.., start..start + cols);
+                matmul(hp, Accum::Replace, mx.transpose(), panel.as_ref(), 1.0, par);
+            }
+            sym(h)
+        }
+    };
     let (z, kept) = match gm.self_adjoint_eigen(Side::Lower) {
         Ok(e) => {
             let s = e.S().column_vector();
@@ -131,6 +148,38 @@ pub(crate) fn rayleigh_ritz(
     }
 }
 
+/// The pencil the candidates are checked against, and how.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Check<'a> {
+    pub k: SparseColMatRef<'a, usize, f64>,
+    pub m: SparseColMatRef<'a, usize, f64>,
+    pub norms: Norms,
+    /// Largest residual a returned mode may have.
+    pub tolerance: f64,
+    pub par: Par,
+}
+
+impl Check<'_> {
+    /// [`rayleigh_ritz`] with the candidates' θ when given, and with solves
+    /// instead if any residual then misses the tolerance: the residual,
+    /// formed with K and M, decides whether the iteration's θ were good
+    /// enough.
+    pub fn ritz_modes(
+        &self,
+        factor: &ShiftedFactor<'_>,
+        x: MatRef<'_, f64>,
+        theta: Option<&[f64]>,
+    ) -> RitzModes {
+        let modes = rayleigh_ritz(self, factor, x, theta);
+        let missed = |r: &f64| r.is_nan() || *r > self.tolerance;
+        if theta.is_some() && modes.residual.iter().any(missed) {
+            rayleigh_ritz(self, factor, x, None)
+        } else {
+            modes
+        }
+    }
+}
+
 /// `max_j Σ_i |a_ij|`, an upper bound of ‖A‖₂ for symmetric A that, unlike
 /// the Frobenius norm, does not grow with the model size.
 pub(crate) fn norm_1(a: SparseColMatRef<'_, usize, f64>) -> f64 {
@@ -155,5 +204,129 @@ fn residual(
         nr / nk
     } else {
         nr / ((norm_k + lambda.abs() * norm_m) * nx)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::solve::factor::SymbolicPencil;
+    use crate::solve::options::OrderingChoice;
+    use faer::sparse::{SparseColMat, Triplet};
+
+    /// Fixed–fixed chain of N unit springs and masses 2: λ_j = (2 − 2cos(jπ/(N+1)))/2,
+    /// φ_j ∝ sin(ijπ/(N+1)); factored at SHIFT.
+    const N: usize = 60;
+    const MASS: f64 = 2.0;
+    const SHIFT: f64 = -0.01;
+
+    fn lambda(j: usize) -> f64 {
+        let a = j as f64 * std::f64::consts::PI / (N + 1) as f64;
+        (2.0 - 2.0 * a.cos()) / MASS
+    }
+
+    /// θ = 1/(λ − σ) of mode j.
+    fn theta(j: usize) -> f64 {
+        1.0 / (lambda(j) - SHIFT)
+    }
+
+    /// (φ_j + ε φ_{j+10})·(1 + 1e-3 j), φ M-normalised: off its mode by ε, and off unit
+    /// M-norm as purified Lanczos vectors are (to first order).
+    fn candidate(j: usize, eps: f64, i: usize) -> f64 {
+        let phi = |j: usize| {
+            let a = ((i + 1) * j) as f64 * std::f64::consts::PI / (N + 1) as f64;
+            a.sin() * (2.0 / ((N + 1) as f64 * MASS)).sqrt()
+        };
+        (phi(j) + eps * phi(j + 10)) * (1.0 + 1e-3 * j as f64)
+    }
+
+    /// `f` with the chain's check, its factor and the candidates for modes 1 to 5.
+    fn with_chain<R>(
+        eps: f64,
+        f: impl FnOnce(&Check<'_>, &ShiftedFactor<'_>, MatRef<'_, f64>) -> R,
+    ) -> R {
+        let mut tk = vec![];
+        for i in 0..N {
+            tk.push(Triplet::new(i, i, 2.0));
+            if i + 1 < N {
+                tk.push(Triplet::new(i, i + 1, -1.0));
+                tk.push(Triplet::new(i + 1, i, -1.0));
+            }
+        }
+        let tm: Vec<_> = (0..N).map(|i| Triplet::new(i, i, MASS)).collect();
+        let k = SparseColMat::try_new_from_triplets(N, N, &tk).unwrap();
+        let m = SparseColMat::try_new_from_triplets(N, N, &tm).unwrap();
+        let pencil = SymbolicPencil::new(k.as_ref(), m.as_ref(), OrderingChoice::Amd, 0).unwrap();
+        let factor = pencil
+            .factor(k.as_ref(), m.as_ref(), SHIFT, Par::Seq)
+            .unwrap();
+        let check = Check {
+            k: k.as_ref(),
+            m: m.as_ref(),
+            norms: Norms {
+                k: norm_1(k.as_ref()),
+                m: norm_1(m.as_ref()),
+            },
+            tolerance: 1e-8,
+            par: Par::Seq,
+        };
+        let x = Mat::from_fn(N, 5, |i, j| candidate(j + 1, eps, i));
+        f(&check, &factor, x.as_ref())
+    }
+
+    /// The projection from the candidates' θ is the solved one to first order: with
+    /// candidates 1e-6 off their modes and off unit M-norm, both give λ to second order, and
+    /// agree with each other.
+    #[test]
+    fn the_candidates_theta_give_the_solved_projection() {
+        let eps = 1e-6;
+        // a converged Ritz value: the candidate's Rayleigh quotient of (K − σM)⁻¹M
+        let ritz = |j: usize| (theta(j) + eps * eps * theta(j + 10)) / (1.0 + eps * eps);
+        let t: Vec<f64> = (1..=5).map(ritz).collect();
+        let (given, solved) = with_chain(eps, |check, factor, x| {
+            let given = rayleigh_ritz(check, factor, x, Some(&t));
+            (given, rayleigh_ritz(check, factor, x, None))
+        });
+        for j in 0..5 {
+            let exact = lambda(j + 1);
+            let (a, b) = (given.lambda[j], solved.lambda[j]);
+            assert!(
+                (a - exact).abs() <= 1e-10 * exact,
+                "mode {j}: {a} against {exact}"
+            );
+            assert!(
+                (a - b).abs() <= 1e-11 * exact,
+                "mode {j}: {a} against solved {b}"
+            );
+        }
+    }
+
+    /// θ the residuals refute (1e-6 off) are replaced by solving: the result is the exact
+    /// spectrum, though the θ alone miss the tolerance.
+    #[test]
+    fn theta_that_miss_the_residual_tolerance_are_solved_again() {
+        let wrong: Vec<f64> = (1..=5).map(|j| theta(j) * (1.0 + 1e-6)).collect();
+        let (given, checked) = with_chain(0.0, |check, factor, x| {
+            let given = rayleigh_ritz(check, factor, x, Some(&wrong));
+            (given, check.ritz_modes(factor, x, Some(&wrong)))
+        });
+        assert!(
+            given.residual.iter().all(|&r| r > 1e-8),
+            "{:?}",
+            given.residual
+        );
+        for j in 0..5 {
+            let exact = lambda(j + 1);
+            let l = checked.lambda[j];
+            assert!(
+                (l - exact).abs() <= 1e-12 * exact,
+                "mode {j}: {l} against {exact}"
+            );
+            assert!(
+                checked.residual[j] <= 1e-12,
+                "mode {j}: {}",
+                checked.residual[j]
+            );
+        }
     }
 }
