@@ -53,12 +53,12 @@ pub(crate) struct Norms {
 /// With `theta`, the candidates' θ as the Lanczos iteration converged them
 /// (`(K − σM)⁻¹ M x_j = θ_j x_j + r_j`, ‖r_j‖ at its tolerance), the projection
 /// `Xᵀ M (K − σM)⁻¹ M X` is taken as `½(G Θ + Θ G)`, `G = XᵀMX`, exact to
-/// first order in the r_j, and no solve is needed (a fifth of the
-/// iteration's time at 100k DOFs). Without, it costs one solve per
+/// first order in the r_j, and no solve is needed (the solves took 0.4 s of
+/// the 5–6 s modal solve at 100k DOFs). Without, it costs one solve per
 /// candidate: the dense engine's θ come from a matrix formed with the
 /// factor's inverse and lose the accuracy of a solve on badly scaled models,
-/// and the driver falls back to solving when the residuals of the Lanczos θ
-/// miss the tolerance. The solves and the residual products go a panel of
+/// and [`Check::ritz_modes`] falls back to solving when the residuals of the
+/// Lanczos θ miss the tolerance. The solves and the residual products go a panel of
 /// modes at a time: of the n-row blocks only `x`, `Mx` and the Ritz vectors
 /// are held whole.
 fn rayleigh_ritz(
@@ -214,7 +214,7 @@ mod tests {
     use crate::solve::options::OrderingChoice;
     use faer::sparse::{SparseColMat, Triplet};
 
-    /// Fixed–fixed chain of N unit springs and masses 2: λ_j = (2 − 2cos(jπ/(N+1)))/2,
+    /// Fixed–fixed chain of N masses 2 on N + 1 unit springs: λ_j = (2 − 2cos(jπ/(N+1)))/2,
     /// φ_j ∝ sin(ijπ/(N+1)); factored at SHIFT.
     const N: usize = 60;
     const MASS: f64 = 2.0;
