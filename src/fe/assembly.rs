@@ -58,51 +58,73 @@ impl PackedLower {
         let n = a.nrows();
         let mut v = Vec::with_capacity(n * (n + 1) / 2);
         for b in 0..n {
-            v.extend((b..n).map(|r| a[(r, b)]));
+            v.extend_from_slice(&a.column(b).as_slice()[b..]);
+        }
+        Self(v)
+    }
+
+    /// `scale ·` Tᵀ A T for a selection Tₑ, packed directly: unknown `c` is element
+    /// component `component_of[c]`, so entry (a, b) is A's (component_of[a], component_of[b]).
+    fn selected(a: &DMatrix<f64>, component_of: &[usize], scale: f64) -> Self {
+        let n = component_of.len();
+        let mut v = Vec::with_capacity(n * (n + 1) / 2);
+        for (b, &jb) in component_of.iter().enumerate() {
+            let column = a.column(jb);
+            let column = column.as_slice();
+            v.extend(component_of[b..].iter().map(|&ia| scale * column[ia]));
         }
         Self(v)
     }
 }
 
-/// Tₑ for an element: row i (element component) → free unknowns with coefficients.
-/// Tₑ either as a selection (each element component is one free unknown with coefficient 1,
-/// or fixed) — the common case, applied by indexing — or as a dense matrix.
+/// Tₑ for an element, row i (element component) → free unknowns with coefficients: either a
+/// selection (each free unknown is one element component with coefficient 1, the others
+/// fixed) — the common case, applied by indexing — or a dense matrix.
 enum Transformation {
-    Selection(Vec<Option<usize>>),
+    /// The element component of each unknown.
+    Selection(Vec<usize>),
     Dense(DMatrix<f64>),
 }
 
 fn transformation(dofs: &DofMap, c: &Contribution) -> (Vec<usize>, Transformation) {
-    let mut rows: Vec<Vec<(usize, f64)>> = Vec::with_capacity(c.matrices.dofs.len());
+    let points: Vec<usize> = c
+        .nodes
+        .iter()
+        .map(|&id| dofs.point_of(id).expect("element points exist"))
+        .collect();
+    // row i's terms are terms[starts[i]..starts[i + 1]]
+    let mut terms: Vec<(usize, f64)> = Vec::with_capacity(c.matrices.dofs.len());
+    let mut starts = Vec::with_capacity(c.matrices.dofs.len() + 1);
+    starts.push(0);
     for &(local, comp) in &c.matrices.dofs {
-        let id = c.nodes[local];
-        let p = dofs.point_of(id).expect("element points exist");
-        let mut terms = Vec::new();
+        let p = points[local];
         if c.cd_components || p >= dofs.n_grids {
             dofs.expand_cd(p, comp as usize, 1.0, &mut terms);
         } else {
             dofs.expand_basic(p, comp as usize, &mut terms);
         }
-        rows.push(terms);
+        starts.push(terms.len());
     }
-    let mut unknowns: Vec<usize> = rows.iter().flatten().map(|t| t.0).collect();
-    let total = unknowns.len();
+    let mut unknowns: Vec<usize> = terms.iter().map(|t| t.0).collect();
     unknowns.sort_unstable();
     unknowns.dedup();
     let column = |r: usize| unknowns.binary_search(&r).expect("collected");
-    let selection = total == unknowns.len()
+    let rows = starts.windows(2).map(|w| &terms[w[0]..w[1]]);
+    let selection = terms.len() == unknowns.len()
         && rows
-            .iter()
+            .clone()
             .all(|t| t.len() <= 1 && t.iter().all(|e| e.1 == 1.0));
     if selection {
-        let map = rows
-            .iter()
-            .map(|t| t.first().map(|e| column(e.0)))
-            .collect();
-        return (unknowns, Transformation::Selection(map));
+        let mut component_of = vec![0; unknowns.len()];
+        for (i, t) in rows.enumerate() {
+            if let Some(&(r, _)) = t.first() {
+                component_of[column(r)] = i;
+            }
+        }
+        return (unknowns, Transformation::Selection(component_of));
     }
-    let mut t = DMatrix::zeros(rows.len(), unknowns.len());
-    for (i, terms) in rows.iter().enumerate() {
+    let mut t = DMatrix::zeros(c.matrices.dofs.len(), unknowns.len());
+    for (i, terms) in rows.enumerate() {
         for &(r, a) in terms {
             t[(i, column(r))] += a;
         }
@@ -110,41 +132,22 @@ fn transformation(dofs: &DofMap, c: &Contribution) -> (Vec<usize>, Transformatio
     (unknowns, Transformation::Dense(t))
 }
 
-/// Tᵀ A T for a selection: entries of A moved to the selected unknowns, fixed ones dropped.
-fn select(a: &DMatrix<f64>, map: &[Option<usize>], n: usize, scale: f64) -> DMatrix<f64> {
-    let mut out = DMatrix::zeros(n, n);
-    for (j, cj) in map.iter().enumerate() {
-        let Some(cj) = *cj else { continue };
-        for (i, ci) in map.iter().enumerate() {
-            if let Some(ci) = *ci {
-                out[(ci, cj)] += scale * a[(i, j)];
-            }
-        }
-    }
-    out
-}
-
 fn reduce(dofs: &DofMap, c: Contribution, wtmass: f64) -> Result<Reduced, AssemblyError> {
     let (unknowns, t) = transformation(dofs, &c);
-    let n = unknowns.len();
     let (k, m) = match t {
-        Transformation::Selection(map) => (
-            (!c.mass_only).then(|| select(&c.matrices.k, &map, n, 1.0)),
-            select(&c.matrices.m, &map, n, wtmass),
+        Transformation::Selection(component_of) => (
+            (!c.mass_only).then(|| PackedLower::selected(&c.matrices.k, &component_of, 1.0)),
+            PackedLower::selected(&c.matrices.m, &component_of, wtmass),
         ),
         Transformation::Dense(t) => {
             let tt = t.transpose();
             (
-                (!c.mass_only).then(|| &tt * &c.matrices.k * &t),
-                &tt * (&c.matrices.m * wtmass) * &t,
+                (!c.mass_only).then(|| PackedLower::new(&(&tt * &c.matrices.k * &t))),
+                PackedLower::new(&(&tt * (&c.matrices.m * wtmass) * &t)),
             )
         }
     };
-    Ok(Reduced {
-        unknowns,
-        k: k.as_ref().map(PackedLower::new),
-        m: PackedLower::new(&m),
-    })
+    Ok(Reduced { unknowns, k, m })
 }
 
 /// Sorted neighbour points of every point (itself included) and the column layout.
@@ -202,10 +205,18 @@ impl Pattern {
     fn row_indices(&self, dofs: &DofMap) -> Vec<usize> {
         let mut rows = Vec::with_capacity(self.nnz());
         for p in 0..dofs.points.len() {
-            for _ in dofs.free_range(p) {
-                for &q in &self.neighbours[p] {
-                    rows.extend(dofs.free_range(q as usize));
-                }
+            let columns = dofs.free_range(p).len();
+            if columns == 0 {
+                continue;
+            }
+            // every column of a point has the same rows: the first is built, the others copied
+            let first = rows.len();
+            for &q in &self.neighbours[p] {
+                rows.extend(dofs.free_range(q as usize));
+            }
+            let last = rows.len();
+            for _ in 1..columns {
+                rows.extend_from_within(first..last);
             }
         }
         rows
@@ -222,10 +233,23 @@ impl Pattern {
 
     /// Adds an element's lower triangle over `unknowns` (and its mirror) to `values`. The
     /// offsets of its point blocks are looked up once per element, not searched per entry.
-    fn add_element(&self, dofs: &DofMap, unknowns: &[usize], lower: &[f64], values: &mut [f64]) {
-        let mut points: Vec<usize> = Vec::with_capacity(8);
-        let mut point_of = Vec::with_capacity(unknowns.len());
-        let mut row_in_point = Vec::with_capacity(unknowns.len());
+    fn add_element(
+        &self,
+        dofs: &DofMap,
+        unknowns: &[usize],
+        lower: &[f64],
+        values: &mut [f64],
+        scratch: &mut ElementScratch,
+    ) {
+        let ElementScratch {
+            points,
+            point_of,
+            row_in_point,
+            block,
+        } = scratch;
+        points.clear();
+        point_of.clear();
+        row_in_point.clear();
         for &u in unknowns {
             let p = dofs.owner_point(u);
             if points.last() != Some(&p) {
@@ -237,17 +261,15 @@ impl Pattern {
         let np = points.len();
         // block[c·np + r]: offset of point r's rows in the columns of point c (None: not
         // joined in this pattern, where only zero entries may fall)
-        let block: Vec<Option<usize>> = points
-            .iter()
-            .flat_map(|&pc| {
-                points.iter().map(move |&pr| {
-                    self.neighbours[pc]
-                        .binary_search(&(pr as u32))
-                        .ok()
-                        .map(|k| self.block_offset[pc][k])
-                })
-            })
-            .collect();
+        block.clear();
+        for &pc in points.iter() {
+            block.extend(points.iter().map(|&pr| {
+                self.neighbours[pc]
+                    .binary_search(&(pr as u32))
+                    .ok()
+                    .map(|k| self.block_offset[pc][k])
+            }));
+        }
         let at = |row: usize, col: usize| {
             let offset = block[point_of[col] * np + point_of[row]]
                 .expect("pattern covers every element pair");
@@ -262,6 +284,15 @@ impl Pattern {
             }
         }
     }
+}
+
+/// Buffers of [`Pattern::add_element`], kept from one element to the next.
+#[derive(Default)]
+struct ElementScratch {
+    points: Vec<usize>,
+    point_of: Vec<usize>,
+    row_in_point: Vec<usize>,
+    block: Vec<Option<usize>>,
 }
 
 /// Assembles the reduced K and M of a model (geometry resolved).
@@ -358,11 +389,12 @@ fn assemble_matrices(model: &Model, options: &AssemblyOptions) -> Result<Assembl
     let m_pattern = Pattern::build(&dofs, &mass_points);
     let mut kv = vec![0.0; k_pattern.nnz()];
     let mut mv = vec![0.0; m_pattern.nnz()];
+    let mut scratch = ElementScratch::default();
     for r in &reduced {
         if let Some(k) = &r.k {
-            k_pattern.add_element(&dofs, &r.unknowns, &k.0, &mut kv);
+            k_pattern.add_element(&dofs, &r.unknowns, &k.0, &mut kv, &mut scratch);
         }
-        m_pattern.add_element(&dofs, &r.unknowns, &r.m.0, &mut mv);
+        m_pattern.add_element(&dofs, &r.unknowns, &r.m.0, &mut mv, &mut scratch);
     }
     let n = dofs.len();
 

@@ -496,12 +496,10 @@ fn diagonal_in_k(
     }
     (0..k.ncols())
         .map(|j| {
-            let rows = k.row_idx_of_col_raw(j);
+            let (rows, m_rows) = (k.row_idx_of_col_raw(j), m.row_idx_of_col_raw(j));
+            // the assembly's consistent M is stored on K's pattern: equal columns need no search
             if !rows.is_sorted_by(|x, y| x < y)
-                || !m
-                    .row_idx_of_col_raw(j)
-                    .iter()
-                    .all(|i| rows.binary_search(i).is_ok())
+                || (m_rows != rows && !m_rows.iter().all(|i| rows.binary_search(i).is_ok()))
             {
                 return None;
             }
