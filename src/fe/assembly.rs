@@ -40,6 +40,10 @@ struct Reduced {
     unknowns: Vec<usize>,
     k: Option<PackedLower>,
     m: PackedLower,
+    /// Tᵀ M T couples only equal components (of the basic frame) in every posture: the
+    /// element's mass does ([`Contribution::mass_per_component`]), and each unknown is its
+    /// own node's component, in a grid without a CD frame or rigid-element dependency.
+    per_component: bool,
 }
 
 /// The lower triangle of a symmetric matrix, column by column: (b, b), (b + 1, b), …, (n − 1, b).
@@ -134,6 +138,19 @@ fn transformation(dofs: &DofMap, c: &Contribution) -> (Vec<usize>, Transformatio
 
 fn reduce(dofs: &DofMap, c: Contribution, wtmass: f64) -> Result<Reduced, AssemblyError> {
     let (unknowns, t) = transformation(dofs, &c);
+    let per_component = c.mass_per_component
+        && match &t {
+            Transformation::Selection(component_of) => {
+                unknowns.iter().zip(component_of).all(|(&u, &i)| {
+                    let (local, comp) = c.matrices.dofs[i];
+                    let p = dofs.owner_point(u);
+                    dofs.point_of(c.nodes[local]) == Some(p)
+                        && dofs.slot(u) == usize::from(comp)
+                        && !dofs.has_cd_frame(p)
+                })
+            }
+            Transformation::Dense(_) => false,
+        };
     let (k, m) = match t {
         Transformation::Selection(component_of) => (
             (!c.mass_only).then(|| PackedLower::selected(&c.matrices.k, &component_of, 1.0)),
@@ -147,43 +164,85 @@ fn reduce(dofs: &DofMap, c: Contribution, wtmass: f64) -> Result<Reduced, Assemb
             )
         }
     };
-    Ok(Reduced { unknowns, k, m })
+    Ok(Reduced {
+        unknowns,
+        k,
+        m,
+        per_component,
+    })
 }
 
-/// Sorted neighbour points of every point (itself included) and the column layout.
+/// A neighbour entry of [`Pattern`]: point `q` as `q << 1`, with the low bit set when the
+/// block couples only equal components ([`Reduced::per_component`]).
+type Neighbour = u32;
+const PER_COMPONENT: Neighbour = 1;
+
+/// Sorted neighbour points of every point (itself included) and the column layout. A block
+/// of point p's columns holds every free unknown of neighbour q, or, when every element
+/// joining p and q couples only equal components, the one of q in the column's component.
 struct Pattern {
-    neighbours: Vec<Vec<u32>>,
-    /// Offset of neighbour block `i` of point `p` inside each of p's columns.
+    neighbours: Vec<Vec<Neighbour>>,
+    /// Offset of neighbour block `k` of point `p` inside p's columns: `block_offset[p][k]` when
+    /// all of p's columns have the same layout (no per-component block), otherwise
+    /// `block_offset[p][k · c_p + c]` for column `c` of the `c_p`.
     block_offset: Vec<Vec<usize>>,
     col_ptr: Vec<usize>,
 }
 
+/// The free unknown of point `q` in component slot `slot`, if any.
+fn free_in_slot(dofs: &DofMap, q: usize, slot: usize) -> Option<usize> {
+    dofs.free_range(q).find(|&u| dofs.slot(u) == slot)
+}
+
 impl Pattern {
-    fn build(dofs: &DofMap, element_points: &[Vec<u32>]) -> Pattern {
+    /// The pattern joining the points of each element (`true`: a per-component element).
+    fn build<'e>(dofs: &DofMap, elements: impl Iterator<Item = (&'e [u32], bool)>) -> Pattern {
         let np = dofs.points.len();
-        let mut neighbours: Vec<Vec<u32>> = (0..np as u32).map(|p| vec![p]).collect();
-        for pts in element_points {
+        let mut neighbours: Vec<Vec<Neighbour>> = (0..np as u32).map(|p| vec![p << 1]).collect();
+        for (pts, per_component) in elements {
             for &a in pts {
-                neighbours[a as usize].extend_from_slice(pts);
+                let flag = |q: u32| Neighbour::from(per_component && q != a);
+                neighbours[a as usize].extend(pts.iter().map(|&q| q << 1 | flag(q)));
             }
         }
         let mut block_offset = Vec::with_capacity(np);
         let mut col_ptr = Vec::with_capacity(dofs.len() + 1);
         col_ptr.push(0);
         for (p, list) in neighbours.iter_mut().enumerate() {
+            // a full block sorts first and is kept: any element coupling all components wins
             list.sort_unstable();
-            list.dedup();
-            list.retain(|&q| !dofs.free_range(q as usize).is_empty());
-            let mut offsets = Vec::with_capacity(list.len());
-            let mut len = 0;
-            for &q in list.iter() {
-                offsets.push(len);
-                len += dofs.free_range(q as usize).len();
+            list.dedup_by_key(|e| *e >> 1);
+            list.retain(|&e| !dofs.free_range((e >> 1) as usize).is_empty());
+            let columns = dofs.free_range(p);
+            let mut offsets;
+            if list.iter().all(|&e| e & PER_COMPONENT == 0) {
+                offsets = Vec::with_capacity(list.len());
+                let mut len = 0;
+                for &e in list.iter() {
+                    offsets.push(len);
+                    len += dofs.free_range((e >> 1) as usize).len();
+                }
+                for _ in columns {
+                    col_ptr.push(col_ptr.last().expect("non-empty") + len);
+                }
+            } else {
+                offsets = vec![0; list.len() * columns.len()];
+                let stride = columns.len();
+                for (c, j) in columns.enumerate() {
+                    let mut len = 0;
+                    for (k, &e) in list.iter().enumerate() {
+                        offsets[k * stride + c] = len;
+                        let q = (e >> 1) as usize;
+                        len += if e & PER_COMPONENT == 0 {
+                            dofs.free_range(q).len()
+                        } else {
+                            usize::from(free_in_slot(dofs, q, dofs.slot(j)).is_some())
+                        };
+                    }
+                    col_ptr.push(col_ptr.last().expect("non-empty") + len);
+                }
             }
             block_offset.push(offsets);
-            for _ in dofs.free_range(p) {
-                col_ptr.push(col_ptr.last().expect("non-empty") + len);
-            }
         }
         Pattern {
             neighbours,
@@ -205,34 +264,64 @@ impl Pattern {
     fn row_indices(&self, dofs: &DofMap) -> Vec<usize> {
         let mut rows = Vec::with_capacity(self.nnz());
         for p in 0..dofs.points.len() {
-            let columns = dofs.free_range(p).len();
-            if columns == 0 {
+            let columns = dofs.free_range(p);
+            if columns.is_empty() {
                 continue;
             }
-            // every column of a point has the same rows: the first is built, the others copied
-            let first = rows.len();
-            for &q in &self.neighbours[p] {
-                rows.extend(dofs.free_range(q as usize));
+            let list = &self.neighbours[p];
+            if self.block_offset[p].len() == list.len() {
+                // every column of p has the same rows: the first is built, the others copied
+                let first = rows.len();
+                for &e in list {
+                    rows.extend(dofs.free_range((e >> 1) as usize));
+                }
+                let last = rows.len();
+                for _ in 1..columns.len() {
+                    rows.extend_from_within(first..last);
+                }
+                continue;
             }
-            let last = rows.len();
-            for _ in 1..columns {
-                rows.extend_from_within(first..last);
+            for j in columns {
+                for &e in list {
+                    let q = (e >> 1) as usize;
+                    if e & PER_COMPONENT == 0 {
+                        rows.extend(dofs.free_range(q));
+                    } else {
+                        rows.extend(free_in_slot(dofs, q, dofs.slot(j)));
+                    }
+                }
             }
         }
         rows
     }
 
-    /// Position of entry (row `i`, column `j`) in the value array.
-    fn position(&self, dofs: &DofMap, i: usize, j: usize) -> usize {
+    /// Offset of neighbour block `k` of point `p` inside p's column `c`.
+    fn offset(&self, p: usize, k: usize, c: usize) -> usize {
+        let offsets = &self.block_offset[p];
+        if offsets.len() == self.neighbours[p].len() {
+            offsets[k]
+        } else {
+            offsets[k * (offsets.len() / self.neighbours[p].len()) + c]
+        }
+    }
+
+    /// Where entry (row unknown `i`, column unknown `j`) is stored in the value array, if
+    /// the pattern holds it.
+    fn position(&self, dofs: &DofMap, i: usize, j: usize) -> Option<usize> {
         let (pi, pj) = (dofs.owner_point(i), dofs.owner_point(j));
         let k = self.neighbours[pj]
-            .binary_search(&(pi as u32))
-            .expect("pattern covers every element pair");
-        self.col_ptr[j] + self.block_offset[pj][k] + (i - dofs.free_range(pi).start)
+            .binary_search_by_key(&(pi as u32), |e| e >> 1)
+            .ok()?;
+        let base = self.col_ptr[j] + self.offset(pj, k, j - dofs.free_range(pj).start);
+        if self.neighbours[pj][k] & PER_COMPONENT == 0 {
+            Some(base + (i - dofs.free_range(pi).start))
+        } else {
+            (dofs.slot(i) == dofs.slot(j)).then_some(base)
+        }
     }
 
     /// Adds an element's lower triangle over `unknowns` (and its mirror) to `values`. The
-    /// offsets of its point blocks are looked up once per element, not searched per entry.
+    /// neighbour blocks of its points are looked up once per element, not searched per entry.
     fn add_element(
         &self,
         dofs: &DofMap,
@@ -244,42 +333,47 @@ impl Pattern {
         let ElementScratch {
             points,
             point_of,
-            row_in_point,
+            column_in_point,
             block,
         } = scratch;
         points.clear();
         point_of.clear();
-        row_in_point.clear();
+        column_in_point.clear();
         for &u in unknowns {
             let p = dofs.owner_point(u);
             if points.last() != Some(&p) {
                 points.push(p);
             }
             point_of.push(points.len() - 1);
-            row_in_point.push(u - dofs.free_range(p).start);
+            column_in_point.push(u - dofs.free_range(p).start);
         }
         let np = points.len();
-        // block[c·np + r]: offset of point r's rows in the columns of point c (None: not
+        // block[c·np + r]: neighbour index of point r among those of point c (None: not
         // joined in this pattern, where only zero entries may fall)
         block.clear();
         for &pc in points.iter() {
             block.extend(points.iter().map(|&pr| {
                 self.neighbours[pc]
-                    .binary_search(&(pr as u32))
+                    .binary_search_by_key(&(pr as u32), |e| e >> 1)
                     .ok()
-                    .map(|k| self.block_offset[pc][k])
             }));
         }
         let at = |row: usize, col: usize| {
-            let offset = block[point_of[col] * np + point_of[row]]
-                .expect("pattern covers every element pair");
-            self.col_ptr[unknowns[col]] + offset + row_in_point[row]
+            let pc = points[point_of[col]];
+            let k = block[point_of[col] * np + point_of[row]]?;
+            let base = self.col_ptr[unknowns[col]] + self.offset(pc, k, column_in_point[col]);
+            if self.neighbours[pc][k] & PER_COMPONENT == 0 {
+                Some(base + column_in_point[row])
+            } else {
+                (dofs.slot(unknowns[row]) == dofs.slot(unknowns[col])).then_some(base)
+            }
         };
+        let held = "pattern covers every element pair";
         for ((a, b), &v) in lower_pairs(unknowns.len()).zip(lower) {
             if v != 0.0 {
-                values[at(a, b)] += v;
+                values[at(a, b).expect(held)] += v;
                 if a != b {
-                    values[at(b, a)] += v;
+                    values[at(b, a).expect(held)] += v;
                 }
             }
         }
@@ -291,7 +385,7 @@ impl Pattern {
 struct ElementScratch {
     points: Vec<usize>,
     point_of: Vec<usize>,
-    row_in_point: Vec<usize>,
+    column_in_point: Vec<usize>,
     block: Vec<Option<usize>>,
 }
 
@@ -380,13 +474,16 @@ fn assemble_matrices(model: &Model, options: &AssemblyOptions) -> Result<Assembl
     // M has its own pattern: only the elements whose mass couples different points (consistent
     // masses) join their points in it; a lumped mass is node-block diagonal in every posture,
     // and storing it on K's pattern held a full matrix of zeros (and a copy of the pattern).
-    let mass_points: Vec<Vec<u32>> = reduced
+    // Between points that only solids join, it couples equal components only: a third of K's
+    // blocks there.
+    let mass_points: Vec<(&[u32], bool)> = reduced
         .iter()
-        .filter(|r| couples_points(r, &dofs))
-        .map(points)
+        .zip(&element_points)
+        .filter(|(r, _)| couples_points(r, &dofs))
+        .map(|(r, pts)| (pts.as_slice(), r.per_component))
         .collect();
-    let k_pattern = Pattern::build(&dofs, &element_points);
-    let m_pattern = Pattern::build(&dofs, &mass_points);
+    let k_pattern = Pattern::build(&dofs, element_points.iter().map(|p| (p.as_slice(), false)));
+    let m_pattern = Pattern::build(&dofs, mass_points.into_iter());
     let mut kv = vec![0.0; k_pattern.nnz()];
     let mut mv = vec![0.0; m_pattern.nnz()];
     let mut scratch = ElementScratch::default();
@@ -402,7 +499,7 @@ fn assemble_matrices(model: &Model, options: &AssemblyOptions) -> Result<Assembl
     // directions no element stiffens: lone masses, released pins; the components no element
     // reaches at all, such as solid-element rotations, went before the patterns).
     let diag: Vec<f64> = (0..n)
-        .map(|j| kv[k_pattern.position(&dofs, j, j)])
+        .map(|j| kv[k_pattern.position(&dofs, j, j).expect("diagonal stored")])
         .collect();
     let scale = diag.iter().fold(0.0f64, |a, &d| a.max(d.abs()));
     let singular: Vec<usize> = (0..n).filter(|&j| diag[j].abs() <= 1e-14 * scale).collect();
@@ -410,7 +507,7 @@ fn assemble_matrices(model: &Model, options: &AssemblyOptions) -> Result<Assembl
     for &j in &singular {
         let (_, c) = dofs.describe(j);
         if (1..=3).contains(&c) || c == 0 {
-            dropped_mass += mv[m_pattern.position(&dofs, j, j)];
+            dropped_mass += mv[m_pattern.position(&dofs, j, j).expect("diagonal stored")];
         }
     }
     let k_csc = k_pattern.into_csc(&dofs, kv);
@@ -496,4 +593,96 @@ fn filter((col_ptr, rows, values): Csc, remap: &[Option<usize>], n: usize) -> Cs
         cp.push(r2.len());
     }
     (cp, r2, v2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::io::bdf::read_text;
+    use std::path::Path;
+
+    /// Two CHEXAs in a row (x = 0..1 and 1..2, consistent mass); grid 12, a corner of the
+    /// second, in CD frame 5, whose x axis is `cd_x` (in the basic x-y plane).
+    fn two_hexes(cd_x: (f64, f64)) -> Model {
+        let mut deck = String::from(
+            "SOL 103\nCEND\nBEGIN BULK\nPARAM,COUPMASS,1\nMAT1,1,2.1e11,,0.3,7850.\nPSOLID,1,1\n",
+        );
+        deck += &format!("CORD2R,5,,0.,0.,0.,0.,0.,1.\n,{},{},0.\n", cd_x.0, cd_x.1);
+        for (x, layer) in [0.0, 1.0, 2.0].iter().zip(0..) {
+            for (c, (y, z)) in [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (0.0, 1.0)]
+                .iter()
+                .enumerate()
+            {
+                let id = 4 * layer + c + 1;
+                let cd = if id == 12 { "5" } else { "" };
+                deck += &format!("GRID,{id},,{x},{y},{z},{cd}\n");
+            }
+        }
+        deck += "CHEXA,1,1,1,2,3,4,5,6\n,7,8\nCHEXA,2,1,5,6,7,8,9,10\n,11,12\nENDDATA\n";
+        read_text(Path::new("two_hexes.bdf"), &deck).unwrap().model
+    }
+
+    fn dense(a: &SparseColMat<usize, f64>) -> DMatrix<f64> {
+        let mut d = DMatrix::zeros(a.nrows(), a.ncols());
+        for j in 0..a.ncols() {
+            for (&i, &v) in a
+                .symbolic()
+                .row_idx_of_col_raw(j)
+                .iter()
+                .zip(a.val_of_col(j))
+            {
+                d[(i, j)] += v;
+            }
+        }
+        d
+    }
+
+    /// Blocks that only solid masses join hold equal components alone; a grid in a CD frame
+    /// keeps full blocks (its frame turns with a posture). M equals the plain sum of the
+    /// element matrices, and the pattern does not depend on where the CD frame points.
+    #[test]
+    fn solid_mass_blocks_hold_equal_components_only() {
+        let model = two_hexes((30f64.to_radians().cos(), 30f64.to_radians().sin()));
+        let a = assemble(&model, &AssemblyOptions::default()).unwrap();
+        assert_eq!(a.mass_kind, MassKind::Coupled);
+
+        // the reference: every element's Tᵀ M T added into a dense matrix
+        let mut reference = DMatrix::zeros(a.dofs.len(), a.dofs.len());
+        for e in &model.elements {
+            let c = contribution(&model, e, MassKind::Coupled).unwrap().unwrap();
+            let r = reduce(&a.dofs, c, 1.0).unwrap();
+            for ((i, j), &v) in lower_pairs(r.unknowns.len()).zip(&r.m.0) {
+                let (ri, rj) = (r.unknowns[i], r.unknowns[j]);
+                reference[(ri, rj)] += v;
+                if ri != rj {
+                    reference[(rj, ri)] += v;
+                }
+            }
+        }
+        let m = dense(&a.m);
+        assert!((&m - &reference).abs().max() <= 1e-15 * reference.abs().max());
+
+        // stored entries between different grids: equal components unless grid 12's element
+        let stored = |i: usize, j: usize| {
+            a.m.symbolic()
+                .row_idx_of_col_raw(j)
+                .binary_search(&i)
+                .is_ok()
+        };
+        let unknown = |id: u32, comp: u8| {
+            (0..a.dofs.len())
+                .find(|&u| a.dofs.describe(u) == (id, comp))
+                .unwrap()
+        };
+        assert!(stored(unknown(2, 1), unknown(1, 1)));
+        assert!(!stored(unknown(2, 2), unknown(1, 1)));
+        // grids 5 and 6 are joined by the second element too, which holds grid 12
+        assert!(stored(unknown(6, 2), unknown(5, 1)));
+        assert!(stored(unknown(12, 3), unknown(9, 1)));
+        assert!(a.m.compute_nnz() < a.k.compute_nnz());
+
+        let aligned = assemble(&two_hexes((1.0, 0.0)), &AssemblyOptions::default()).unwrap();
+        assert_eq!(aligned.m.symbolic().col_ptr(), a.m.symbolic().col_ptr());
+        assert_eq!(aligned.m.symbolic().row_idx(), a.m.symbolic().row_idx());
+    }
 }

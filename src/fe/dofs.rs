@@ -345,6 +345,16 @@ impl DofMap {
         self.owner[r].0 as usize
     }
 
+    /// Component slot (0..6) of free unknown `r` in its point's CD frame.
+    pub fn slot(&self, r: usize) -> usize {
+        self.owner[r].1 as usize
+    }
+
+    /// Whether grid point `p` has a displacement frame (CD) other than the basic one.
+    pub fn has_cd_frame(&self, p: usize) -> bool {
+        axes_of(&self.axes, p).is_some()
+    }
+
     /// Adds `coef ·` (component `slot` of point `p` in its CD frame) to `out` as free unknowns.
     pub fn expand_cd(&self, p: usize, slot: usize, coef: f64, out: &mut Vec<(usize, f64)>) {
         let full = 6 * p + slot;

@@ -30,6 +30,10 @@ pub struct Contribution {
     pub cd_components: bool,
     /// Only mass, no stiffness (CONM2, CMASS…).
     pub mass_only: bool,
+    /// The mass is a scalar matrix times the identity over each node's translations
+    /// (m_ab·I₃, the solid elements'): it couples only equal components of the basic frame,
+    /// whatever the element's shape or position.
+    pub mass_per_component: bool,
 }
 
 fn err(e: &Element, message: impl Into<String>) -> AssemblyError {
@@ -96,6 +100,7 @@ pub fn contribution(
                 matrices,
                 cd_components: false,
                 mass_only: false,
+                mass_per_component: false,
             })
         })
         .map_err(|x| err(e, x.to_string()))
@@ -240,6 +245,7 @@ pub fn contribution(
                 matrices: conm2(c.mass, offset, inertia),
                 cd_components: false,
                 mass_only: true,
+                mass_per_component: false,
             }))
         }
         ElementKind::Conm1 { node, cid, m } => {
@@ -257,6 +263,7 @@ pub fn contribution(
                 matrices: mats,
                 cd_components: false,
                 mass_only: true,
+                mass_per_component: false,
             }))
         }
         ElementKind::Rbe2 { .. } | ElementKind::Rbar { .. } | ElementKind::Rbe3 { .. } => Ok(None),
@@ -310,6 +317,7 @@ fn scalar_element(
         matrices: ElementMatrices { dofs, k, m: mm },
         cd_components: true,
         mass_only: is_mass,
+        mass_per_component: false,
     }
 }
 
@@ -473,7 +481,11 @@ fn solid(
             ))
         }
     };
-    elem(s.nodes.clone(), m)
+    let solid = elem(s.nodes.clone(), m)?.map(|c| Contribution {
+        mass_per_component: true,
+        ..c
+    });
+    Ok(solid)
 }
 
 fn line(
