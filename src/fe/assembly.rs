@@ -183,8 +183,9 @@ const PER_COMPONENT: Neighbour = 1;
 struct Pattern {
     neighbours: Vec<Vec<Neighbour>>,
     /// Offset of neighbour block `k` of point `p` inside p's columns: `block_offset[p][k]` when
-    /// all of p's columns have the same layout (no per-component block), otherwise
-    /// `block_offset[p][k · c_p + c]` for column `c` of the `c_p`.
+    /// all of p's columns have the same layout (each per-component neighbour has every free
+    /// component of p free too), otherwise `block_offset[p][k · c_p + c]` for column `c` of
+    /// the `c_p`.
     block_offset: Vec<Vec<usize>>,
     col_ptr: Vec<usize>,
 }
@@ -214,13 +215,29 @@ impl Pattern {
             list.dedup_by_key(|e| *e >> 1);
             list.retain(|&e| !dofs.free_range((e >> 1) as usize).is_empty());
             let columns = dofs.free_range(p);
+            // a per-component block has one row in each column of p, unless the neighbour
+            // lacks that component (fixed there): then the columns' layouts differ
+            let uniform = list.iter().all(|&e| {
+                e & PER_COMPONENT == 0
+                    || columns
+                        .clone()
+                        .all(|j| free_in_slot(dofs, (e >> 1) as usize, dofs.slot(j)).is_some())
+            });
+            let block_rows = |e: Neighbour, j: usize| {
+                let q = (e >> 1) as usize;
+                if e & PER_COMPONENT == 0 {
+                    dofs.free_range(q).len()
+                } else {
+                    usize::from(free_in_slot(dofs, q, dofs.slot(j)).is_some())
+                }
+            };
             let mut offsets;
-            if list.iter().all(|&e| e & PER_COMPONENT == 0) {
+            if uniform {
                 offsets = Vec::with_capacity(list.len());
                 let mut len = 0;
                 for &e in list.iter() {
                     offsets.push(len);
-                    len += dofs.free_range((e >> 1) as usize).len();
+                    len += block_rows(e, columns.start);
                 }
                 for _ in columns {
                     col_ptr.push(col_ptr.last().expect("non-empty") + len);
@@ -232,12 +249,7 @@ impl Pattern {
                     let mut len = 0;
                     for (k, &e) in list.iter().enumerate() {
                         offsets[k * stride + c] = len;
-                        let q = (e >> 1) as usize;
-                        len += if e & PER_COMPONENT == 0 {
-                            dofs.free_range(q).len()
-                        } else {
-                            usize::from(free_in_slot(dofs, q, dofs.slot(j)).is_some())
-                        };
+                        len += block_rows(e, j);
                     }
                     col_ptr.push(col_ptr.last().expect("non-empty") + len);
                 }
@@ -269,7 +281,7 @@ impl Pattern {
                 continue;
             }
             let list = &self.neighbours[p];
-            if self.block_offset[p].len() == list.len() {
+            if list.iter().all(|&e| e & PER_COMPONENT == 0) {
                 // every column of p has the same rows: the first is built, the others copied
                 let first = rows.len();
                 for &e in list {
@@ -347,25 +359,33 @@ impl Pattern {
             point_of.push(points.len() - 1);
             column_in_point.push(u - dofs.free_range(p).start);
         }
+        // block[c·np + r]: point r's block among the neighbours of point c (None: not joined
+        // in this pattern, where only zero entries may fall)
         let np = points.len();
-        // block[c·np + r]: neighbour index of point r among those of point c (None: not
-        // joined in this pattern, where only zero entries may fall)
         block.clear();
         for &pc in points.iter() {
             block.extend(points.iter().map(|&pr| {
-                self.neighbours[pc]
+                let k = self.neighbours[pc]
                     .binary_search_by_key(&(pr as u32), |e| e >> 1)
-                    .ok()
+                    .ok()?;
+                let offsets = &self.block_offset[pc];
+                Some(BlockAt {
+                    k,
+                    offset: (offsets.len() == self.neighbours[pc].len()).then(|| offsets[k]),
+                    per_component: self.neighbours[pc][k] & PER_COMPONENT != 0,
+                })
             }));
         }
         let at = |row: usize, col: usize| {
-            let pc = points[point_of[col]];
-            let k = block[point_of[col] * np + point_of[row]]?;
-            let base = self.col_ptr[unknowns[col]] + self.offset(pc, k, column_in_point[col]);
-            if self.neighbours[pc][k] & PER_COMPONENT == 0 {
-                Some(base + column_in_point[row])
+            let b = block[point_of[col] * np + point_of[row]].as_ref()?;
+            let offset = b
+                .offset
+                .unwrap_or_else(|| self.offset(points[point_of[col]], b.k, column_in_point[col]));
+            let start = self.col_ptr[unknowns[col]] + offset;
+            if !b.per_component {
+                Some(start + column_in_point[row])
             } else {
-                (dofs.slot(unknowns[row]) == dofs.slot(unknowns[col])).then_some(base)
+                (dofs.slot(unknowns[row]) == dofs.slot(unknowns[col])).then_some(start)
             }
         };
         let held = "pattern covers every element pair";
@@ -386,7 +406,16 @@ struct ElementScratch {
     points: Vec<usize>,
     point_of: Vec<usize>,
     column_in_point: Vec<usize>,
-    block: Vec<Option<usize>>,
+    block: Vec<Option<BlockAt>>,
+}
+
+/// Where an element's point block lies in the columns of another of its points.
+struct BlockAt {
+    /// Index among the column point's neighbours.
+    k: usize,
+    /// The block's offset when every column of the point has the same layout.
+    offset: Option<usize>,
+    per_component: bool,
 }
 
 /// Assembles the reduced K and M of a model (geometry resolved).
@@ -602,7 +631,8 @@ mod tests {
     use std::path::Path;
 
     /// Two CHEXAs in a row (x = 0..1 and 1..2, consistent mass); grid 12, a corner of the
-    /// second, in CD frame 5, whose x axis is `cd_x` (in the basic x-y plane).
+    /// second, in CD frame 5, whose x axis is `cd_x` (in the basic x-y plane); grid 1 fixed in
+    /// y (so grid 2's columns differ in layout: grid 1 has no y row in its y column).
     fn two_hexes(cd_x: (f64, f64)) -> Model {
         let mut deck = String::from(
             "SOL 103\nCEND\nBEGIN BULK\nPARAM,COUPMASS,1\nMAT1,1,2.1e11,,0.3,7850.\nPSOLID,1,1\n",
@@ -618,7 +648,7 @@ mod tests {
                 deck += &format!("GRID,{id},,{x},{y},{z},{cd}\n");
             }
         }
-        deck += "CHEXA,1,1,1,2,3,4,5,6\n,7,8\nCHEXA,2,1,5,6,7,8,9,10\n,11,12\nENDDATA\n";
+        deck += "CHEXA,1,1,1,2,3,4,5,6\n,7,8\nCHEXA,2,1,5,6,7,8,9,10\n,11,12\nSPC1,1,2,1\nENDDATA\n";
         read_text(Path::new("two_hexes.bdf"), &deck).unwrap().model
     }
 
