@@ -648,7 +648,8 @@ mod tests {
                 deck += &format!("GRID,{id},,{x},{y},{z},{cd}\n");
             }
         }
-        deck += "CHEXA,1,1,1,2,3,4,5,6\n,7,8\nCHEXA,2,1,5,6,7,8,9,10\n,11,12\nSPC1,1,2,1\nENDDATA\n";
+        deck +=
+            "CHEXA,1,1,1,2,3,4,5,6\n,7,8\nCHEXA,2,1,5,6,7,8,9,10\n,11,12\nSPC1,1,2,1\nENDDATA\n";
         read_text(Path::new("two_hexes.bdf"), &deck).unwrap().model
     }
 
