@@ -237,7 +237,12 @@ impl Pattern {
                 let mut len = 0;
                 for &e in list.iter() {
                     offsets.push(len);
-                    len += block_rows(e, columns.start);
+                    // `uniform`: a per-component block has one row in every column
+                    len += if e & PER_COMPONENT == 0 {
+                        dofs.free_range((e >> 1) as usize).len()
+                    } else {
+                        1
+                    };
                 }
                 for _ in columns {
                     col_ptr.push(col_ptr.last().expect("non-empty") + len);
