@@ -326,14 +326,43 @@ impl Pattern {
     /// the pattern holds it.
     fn position(&self, dofs: &DofMap, i: usize, j: usize) -> Option<usize> {
         let (pi, pj) = (dofs.owner_point(i), dofs.owner_point(j));
-        let k = self.neighbours[pj]
-            .binary_search_by_key(&(pi as u32), |e| e >> 1)
+        let b = self.block_at(pj, pi)?;
+        let in_point = |u: usize, p: usize| u - dofs.free_range(p).start;
+        self.locate(dofs, &b, pj, (j, in_point(j, pj)), (i, in_point(i, pi)))
+    }
+
+    /// Point `pr`'s block among the neighbours of point `pc`, if they are joined.
+    fn block_at(&self, pc: usize, pr: usize) -> Option<BlockAt> {
+        let k = self.neighbours[pc]
+            .binary_search_by_key(&(pr as u32), |e| e >> 1)
             .ok()?;
-        let base = self.col_ptr[j] + self.offset(pj, k, j - dofs.free_range(pj).start);
-        if self.neighbours[pj][k] & PER_COMPONENT == 0 {
-            Some(base + (i - dofs.free_range(pi).start))
+        let offsets = &self.block_offset[pc];
+        Some(BlockAt {
+            k,
+            offset: (offsets.len() == self.neighbours[pc].len()).then(|| offsets[k]),
+            per_component: self.neighbours[pc][k] & PER_COMPONENT != 0,
+        })
+    }
+
+    /// Position of the entry (row, column) in block `b` of point `pc`'s columns; each unknown
+    /// comes with its index among its point's free unknowns. None where a per-component block
+    /// holds no entry (different components).
+    fn locate(
+        &self,
+        dofs: &DofMap,
+        b: &BlockAt,
+        pc: usize,
+        (col, col_in_point): (usize, usize),
+        (row, row_in_point): (usize, usize),
+    ) -> Option<usize> {
+        let offset = b
+            .offset
+            .unwrap_or_else(|| self.offset(pc, b.k, col_in_point));
+        let start = self.col_ptr[col] + offset;
+        if !b.per_component {
+            Some(start + row_in_point)
         } else {
-            (dofs.slot(i) == dofs.slot(j)).then_some(base)
+            (dofs.slot(row) == dofs.slot(col)).then_some(start)
         }
     }
 
@@ -369,29 +398,17 @@ impl Pattern {
         let np = points.len();
         block.clear();
         for &pc in points.iter() {
-            block.extend(points.iter().map(|&pr| {
-                let k = self.neighbours[pc]
-                    .binary_search_by_key(&(pr as u32), |e| e >> 1)
-                    .ok()?;
-                let offsets = &self.block_offset[pc];
-                Some(BlockAt {
-                    k,
-                    offset: (offsets.len() == self.neighbours[pc].len()).then(|| offsets[k]),
-                    per_component: self.neighbours[pc][k] & PER_COMPONENT != 0,
-                })
-            }));
+            block.extend(points.iter().map(|&pr| self.block_at(pc, pr)));
         }
         let at = |row: usize, col: usize| {
             let b = block[point_of[col] * np + point_of[row]].as_ref()?;
-            let offset = b
-                .offset
-                .unwrap_or_else(|| self.offset(points[point_of[col]], b.k, column_in_point[col]));
-            let start = self.col_ptr[unknowns[col]] + offset;
-            if !b.per_component {
-                Some(start + column_in_point[row])
-            } else {
-                (dofs.slot(unknowns[row]) == dofs.slot(unknowns[col])).then_some(start)
-            }
+            self.locate(
+                dofs,
+                b,
+                points[point_of[col]],
+                (unknowns[col], column_in_point[col]),
+                (unknowns[row], column_in_point[row]),
+            )
         };
         let held = "pattern covers every element pair";
         for ((a, b), &v) in lower_pairs(unknowns.len()).zip(lower) {
