@@ -152,6 +152,9 @@ pub(crate) struct BlockLanczos<'a> {
     /// [`Self::converge`] restarts from a random block.
     released: bool,
     rng: SplitMix64,
+    /// Bytes the basis and its M-images may take beyond their least size
+    /// ([`basis_columns`]).
+    basis_memory: usize,
     /// Block steps taken so far.
     pub steps: usize,
     /// Restarts (thick, scale-gap and Sturm-driven).
@@ -159,12 +162,13 @@ pub(crate) struct BlockLanczos<'a> {
 }
 
 impl<'a> BlockLanczos<'a> {
-    pub fn new(op: ShiftInvert<'a>, block: usize, tol: f64) -> Self {
+    pub fn new(op: ShiftInvert<'a>, block: usize, tol: f64, basis_memory: usize) -> Self {
         let n = op.factor_dim();
         let mut this = Self {
             op,
             block: block.max(1),
             tol,
+            basis_memory,
             locked: Mat::zeros(n, 0),
             locked_mass: Mat::zeros(n, 0),
             purified: Mat::zeros(n, 0),
@@ -317,13 +321,11 @@ impl<'a> BlockLanczos<'a> {
         (o.q, o.mq)
     }
 
-    /// Basis size for `r` wanted modes: about twice the wanted count and at
-    /// least eight blocks (small models simply exhaust the space earlier:
-    /// SVQB drops the directions that no longer exist).
-    fn capacity(&self, r: usize) -> usize {
-        let p = self.block;
-        let want = (2 * r).max(r + 4 * p).max(8 * p);
-        want.div_ceil(p) * p
+    /// Basis size for `want` modes in all ([`basis_columns`]).
+    fn capacity(&self, want: usize) -> usize {
+        let images = if self.images() { 2 } else { 1 };
+        let column_bytes = self.n() * images * std::mem::size_of::<f64>();
+        basis_columns(want, self.block, column_bytes, self.basis_memory)
     }
 
     /// Whether the basis and the locked modes keep their M-images (M not
@@ -589,7 +591,7 @@ impl<'a> BlockLanczos<'a> {
                 }
                 return Ok(());
             }
-            let cap = self.capacity(r);
+            let cap = self.capacity(want);
             let pc = self.next.ncols();
             if self.dim > 0 && self.dim + pc > cap {
                 let ritz = self.ritz();
@@ -663,6 +665,24 @@ impl<'a> BlockLanczos<'a> {
     }
 }
 
+/// Columns of the Lanczos basis for `want` modes in all with blocks of
+/// `block`: at least twice `want`, four blocks beyond it and eight blocks;
+/// more, up to eight blocks beyond `want`, while the basis (`column_bytes`
+/// a column, M-images included) fits in `budget`. The size is fixed while
+/// modes lock. At 20 modes and blocks of 6 the extra columns (72 instead of
+/// 48) took hex100k from 150 operator applications to 132, as many as 96
+/// columns took, and hex500k from 132 to 120 (docs/performance.md); the
+/// budget keeps the 3M-DOF shell's basis at 48 columns (1.15 GB). Small
+/// models simply exhaust the space earlier: SVQB drops the directions that
+/// no longer exist.
+fn basis_columns(want: usize, block: usize, column_bytes: usize, budget: usize) -> usize {
+    let blocks = |cols: usize| cols.div_ceil(block) * block;
+    let least = blocks((2 * want).max(want + 4 * block).max(8 * block));
+    let most = blocks((2 * want).max(want + 8 * block));
+    let affordable = budget / column_bytes.max(1) / block * block;
+    affordable.min(most).max(least)
+}
+
 impl ShiftInvert<'_> {
     fn factor_dim(&self) -> usize {
         self.mass.m.nrows()
@@ -682,4 +702,27 @@ fn concat(a: MatRef<'_, f64>, b: MatRef<'_, f64>) -> Mat<f64> {
     c.get_mut(.., ..a.ncols()).copy_from(a);
     c.get_mut(.., a.ncols()..).copy_from(b);
     c
+}
+
+#[cfg(test)]
+mod tests {
+    use super::basis_columns;
+
+    #[test]
+    fn basis_grows_beyond_its_least_size_only_within_the_budget() {
+        const GIB: usize = 1 << 30;
+        // hex100k: 98,784 rows with M-images, 1.6 MB a column
+        let hex100k = 98_784 * 2 * 8;
+        assert_eq!(basis_columns(20, 6, hex100k, GIB), 72);
+        // the 3M-DOF shell (lumped M, no images): 24 MB a column, 44 fit
+        assert_eq!(basis_columns(20, 6, 3_000_180 * 8, GIB), 48);
+        // a budget between the least and the most: whole blocks that fit
+        assert_eq!(basis_columns(20, 6, hex100k, 60 * hex100k + 1), 60);
+        // many modes: twice their count either way
+        assert_eq!(basis_columns(100, 6, hex100k, GIB), 204);
+        assert_eq!(basis_columns(100, 6, hex100k, 0), 204);
+        // few modes: eight blocks at least, eight blocks beyond them at most
+        assert_eq!(basis_columns(1, 6, hex100k, 0), 48);
+        assert_eq!(basis_columns(1, 6, hex100k, GIB), 54);
+    }
 }

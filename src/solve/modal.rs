@@ -497,6 +497,7 @@ impl<'a> Solver<'a> {
                 ShiftInvert::new(operator, mass),
                 opts.block_size,
                 opts.tolerance,
+                opts.basis_memory,
             )))
         };
         let default_shift = opts.shift.is_none() && nu_lo == 0 && self.stats.shift < 0.0;

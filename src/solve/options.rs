@@ -49,6 +49,10 @@ pub struct ModalOptions {
     /// Block size of the Lanczos (≥ 1). Blocks find degenerate pairs/triples
     /// directly; larger multiplicities are completed by the Sturm-driven restart.
     pub block_size: usize,
+    /// Bytes the Lanczos basis (with its M-images) may take to grow beyond
+    /// its least size, max(2k, k + 4 blocks, 8 blocks) columns for k modes,
+    /// up to k + 8 blocks (fewer operator applications); default 1 GiB.
+    pub basis_memory: usize,
     /// Problems with at most this many DOFs are solved densely.
     pub dense_threshold: usize,
     /// Fill-reducing ordering.
@@ -79,6 +83,7 @@ impl Default for ModalOptions {
             residual_tolerance: 1e-8,
             max_iterations: 2000,
             block_size: 6,
+            basis_memory: 1 << 30,
             dense_threshold: 200,
             ordering: OrderingChoice::Auto,
             metis_min_dofs: 10_000,
