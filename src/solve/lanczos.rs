@@ -152,8 +152,8 @@ pub(crate) struct BlockLanczos<'a> {
     /// [`Self::converge`] restarts from a random block.
     released: bool,
     rng: SplitMix64,
-    /// Bytes the basis and its M-images may take beyond their least size
-    /// ([`basis_columns`]).
+    /// Bytes the basis and its M-images may take when they grow beyond
+    /// their least size ([`basis_columns`]).
     basis_memory: usize,
     /// Block steps taken so far.
     pub steps: usize,
@@ -321,11 +321,11 @@ impl<'a> BlockLanczos<'a> {
         (o.q, o.mq)
     }
 
-    /// Basis size for `want` modes in all ([`basis_columns`]).
-    fn capacity(&self, want: usize) -> usize {
+    /// Basis size with `left` of `want` modes still to find ([`basis_columns`]).
+    fn capacity(&self, left: usize, want: usize) -> usize {
         let images = if self.images() { 2 } else { 1 };
         let column_bytes = self.n() * images * std::mem::size_of::<f64>();
-        basis_columns(want, self.block, column_bytes, self.basis_memory)
+        basis_columns(left, want, self.block, column_bytes, self.basis_memory)
     }
 
     /// Whether the basis and the locked modes keep their M-images (M not
@@ -591,7 +591,7 @@ impl<'a> BlockLanczos<'a> {
                 }
                 return Ok(());
             }
-            let cap = self.capacity(want);
+            let cap = self.capacity(r, want);
             let pc = self.next.ncols();
             if self.dim > 0 && self.dim + pc > cap {
                 let ritz = self.ritz();
@@ -665,19 +665,26 @@ impl<'a> BlockLanczos<'a> {
     }
 }
 
-/// Columns of the Lanczos basis for `want` modes in all with blocks of
-/// `block`: at least twice `want`, four blocks beyond it and eight blocks;
-/// more, up to eight blocks beyond `want`, while the basis (`column_bytes`
-/// a column, M-images included) fits in `budget`. The size is fixed while
-/// modes lock. At 20 modes and blocks of 6 the extra columns (72 instead of
-/// 48) took hex100k from 150 operator applications to 132, as many as 96
-/// columns took, and hex500k from 132 to 120 (docs/performance.md); the
-/// budget keeps the 3M-DOF shell's basis at 48 columns (1.15 GB). Small
-/// models simply exhaust the space earlier: SVQB drops the directions that
-/// no longer exist.
-fn basis_columns(want: usize, block: usize, column_bytes: usize, budget: usize) -> usize {
+/// Columns of the Lanczos basis with `left` of `want` modes still to find,
+/// in blocks of `block`. At least twice `left`, four blocks beyond it and
+/// eight blocks; more, up to twice `want` or eight blocks beyond it, while
+/// the basis (`column_bytes` a column, M-images included) fits in `budget`,
+/// so that it is not cut as modes lock. At 20 modes and blocks of 6 the
+/// extra columns (72 instead of 48) took hex100k from 150 operator
+/// applications to 132, as many as 96 columns took, and hex500k from 132
+/// to 120; 72 columns cut as modes locked took 138 (docs/performance.md).
+/// Where the budget does not reach (the 3M-DOF shell: 48 columns, 1.15 GB)
+/// the least size is kept, as before. Small models simply exhaust the
+/// space earlier: SVQB drops the directions that no longer exist.
+fn basis_columns(
+    left: usize,
+    want: usize,
+    block: usize,
+    column_bytes: usize,
+    budget: usize,
+) -> usize {
     let blocks = |cols: usize| cols.div_ceil(block) * block;
-    let least = blocks((2 * want).max(want + 4 * block).max(8 * block));
+    let least = blocks((2 * left).max(left + 4 * block).max(8 * block));
     let most = blocks((2 * want).max(want + 8 * block));
     let affordable = budget / column_bytes.max(1) / block * block;
     affordable.min(most).max(least)
@@ -713,16 +720,21 @@ mod tests {
         const GIB: usize = 1 << 30;
         // hex100k: 98,784 rows with M-images, 1.6 MB a column
         let hex100k = 98_784 * 2 * 8;
-        assert_eq!(basis_columns(20, 6, hex100k, GIB), 72);
+        assert_eq!(basis_columns(20, 20, 6, hex100k, GIB), 72);
+        // not cut as modes lock
+        assert_eq!(basis_columns(2, 20, 6, hex100k, GIB), 72);
         // the 3M-DOF shell (lumped M, no images): 24 MB a column, 44 fit
-        assert_eq!(basis_columns(20, 6, 3_000_180 * 8, GIB), 48);
+        let shell3m = 3_000_180 * 8;
+        assert_eq!(basis_columns(20, 20, 6, shell3m, GIB), 48);
         // a budget between the least and the most: whole blocks that fit
-        assert_eq!(basis_columns(20, 6, hex100k, 60 * hex100k + 1), 60);
-        // many modes: twice their count either way
-        assert_eq!(basis_columns(100, 6, hex100k, GIB), 204);
-        assert_eq!(basis_columns(100, 6, hex100k, 0), 204);
+        assert_eq!(basis_columns(20, 20, 6, hex100k, 60 * hex100k + 1), 60);
+        // many modes: twice their count; the least size shrinks as they lock
+        assert_eq!(basis_columns(100, 100, 6, hex100k, GIB), 204);
+        assert_eq!(basis_columns(100, 100, 6, hex100k, 0), 204);
+        assert_eq!(basis_columns(50, 100, 6, hex100k, 0), 102);
+        assert_eq!(basis_columns(50, 100, 6, hex100k, 150 * hex100k), 150);
         // few modes: eight blocks at least, eight blocks beyond them at most
-        assert_eq!(basis_columns(1, 6, hex100k, 0), 48);
-        assert_eq!(basis_columns(1, 6, hex100k, GIB), 54);
+        assert_eq!(basis_columns(1, 1, 6, hex100k, 0), 48);
+        assert_eq!(basis_columns(1, 1, 6, hex100k, GIB), 54);
     }
 }

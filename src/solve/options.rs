@@ -49,9 +49,10 @@ pub struct ModalOptions {
     /// Block size of the Lanczos (≥ 1). Blocks find degenerate pairs/triples
     /// directly; larger multiplicities are completed by the Sturm-driven restart.
     pub block_size: usize,
-    /// Bytes the Lanczos basis (with its M-images) may take to grow beyond
-    /// its least size, max(2k, k + 4 blocks, 8 blocks) columns for k modes,
-    /// up to k + 8 blocks (fewer operator applications); default 1 GiB.
+    /// Bytes the Lanczos basis (with its M-images) may take when it grows
+    /// beyond its least size, max(2k, k + 4 blocks, 8 blocks) columns for the
+    /// k modes still to find, up to max(2n, n + 8 blocks) for n modes in all
+    /// (fewer operator applications); default 1 GiB.
     pub basis_memory: usize,
     /// Problems with at most this many DOFs are solved densely.
     pub dense_threshold: usize,
