@@ -312,14 +312,11 @@ impl Pattern {
         rows
     }
 
-    /// Offset of neighbour block `k` of point `p` inside p's column `c`.
-    fn offset(&self, p: usize, k: usize, c: usize) -> usize {
-        let offsets = &self.block_offset[p];
-        if offsets.len() == self.neighbours[p].len() {
-            offsets[k]
-        } else {
-            offsets[k * (offsets.len() / self.neighbours[p].len()) + c]
-        }
+    /// Offset of neighbour block `k` of point `p` inside p's column `c`, where p's columns
+    /// differ in layout (a uniform point's offset is [`BlockAt::offset`]).
+    fn column_offset(&self, p: usize, k: usize, c: usize) -> usize {
+        let stride = self.block_offset[p].len() / self.neighbours[p].len();
+        self.block_offset[p][k * stride + c]
     }
 
     /// Where entry (row unknown `i`, column unknown `j`) is stored in the value array, if
@@ -357,7 +354,7 @@ impl Pattern {
     ) -> Option<usize> {
         let offset = b
             .offset
-            .unwrap_or_else(|| self.offset(pc, b.k, col_in_point));
+            .unwrap_or_else(|| self.column_offset(pc, b.k, col_in_point));
         let start = self.col_ptr[col] + offset;
         if !b.per_component {
             Some(start + row_in_point)
